@@ -7,6 +7,7 @@ Options override single parameters; ``--scenario FILE.toml`` sets any parameter 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -31,6 +32,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--direction", choices=DIRECTIONS, help="facing (switch first) or trailing")
     run.add_argument("--track", choices=TRACK_MODELS, help="track model (default modal)")
     run.add_argument("--solver", choices=SOLVERS, help="how the modal track is integrated (default exudyn)")
+    run.add_argument("--participation", type=float, metavar="FRACTION",
+                     help="of the candidate modes (--modes or --max-frequency), keep the fewest that capture this "
+                          "share (0-1] of the route's vertical and lateral static rail flexibility")
     run.add_argument("--static-correction", action="store_true",
                      help="add the residual static flexibility of the truncated modes at the contact points")
     run.add_argument("--time-step", type=float, metavar="S", help="integration time step [s]")
@@ -51,6 +55,8 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         changes.update(max_frequency_hz=args.max_frequency, n_modes=None)
     if args.speed is not None:
         changes["speed"] = args.speed / 3.6
+    if args.participation is not None:
+        changes["participation_fraction"] = args.participation
     if args.static_correction:
         changes["static_correction"] = True
     for name in ("route", "direction", "track", "solver", "time_step", "start_x", "end_x"):
@@ -86,6 +92,13 @@ def main(argv: list[str] | None = None) -> int:
     plots = [plot_contact_forces(result, out / "contact_forces.png"),
              plot_wheelset_displacement(result, out / "wheelset_displacement.png")]
     print(f"{result.status}: {result.message or 'run completed'}; wall time {result.wall_time_s:.1f} s")
+    stats = json.loads(result.statistics)
+    if "track_modes" in stats:
+        captured = (f", capturing {stats['captured_vertical_flexibility']:.1%} vertically and "
+                    f"{stats['captured_lateral_flexibility']:.1%} laterally of the route's static rail flexibility"
+                    if "captured_vertical_flexibility" in stats else "")
+        print(f"track modes: {stats['track_modes']} by {stats['mode_selection']}, up to "
+              f"{stats['max_mode_frequency_hz']:.1f} Hz{captured}")
     print(f"results: {path}")
     for p in plots:
         print(f"plot: {p}")

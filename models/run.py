@@ -31,11 +31,17 @@ from models.vehicle import (BogieParameters, bogie_layout, build_bogie, car_body
                             primary_static_force)
 from models.wheel_rail import WheelRailContact
 from turnout_fe.layout import TurnoutLayout
-from turnout_fe.modal import build_modal_model
+from turnout_fe.modal import ModalModel, build_modal_model
+from turnout_fe.selection import ModeSelection, route_participation, select_by_participation
 
 
-def modal_for(scenario: Scenario):
-    """The modal model the scenario asks for (count, or all modes below a frequency)."""
+#: Every second rail node under the route's wheels samples the participation (923 points on the diverging route):
+#: the same selection as every node within 2 modes for 20 % (turnout_fe.selection), at half the static solves.
+PARTICIPATION_SAMPLE_STRIDE = 2
+
+
+def _candidate_modes(scenario: Scenario) -> ModalModel:
+    """The lowest `n_modes` modes, or all modes below `max_frequency_hz`."""
     if scenario.n_modes is not None:
         return build_modal_model(scenario.n_modes)
     n = 100
@@ -46,15 +52,35 @@ def modal_for(scenario: Scenario):
         n *= 2
 
 
-def build_track(scenario: Scenario, layout: TurnoutLayout, line_names: tuple[str, ...]):
+def mode_selection(scenario: Scenario) -> ModeSelection:
+    """The track modes of a modal scenario, with the criterion that chose them and, for a selection by
+    participation, the share of the route's static flexibility they capture."""
+    candidates = _candidate_modes(scenario)
+    if scenario.participation_fraction is None:
+        n = candidates.n_modes
+        criterion = "count" if scenario.n_modes is not None else "max_frequency"
+        return ModeSelection(np.arange(n), criterion, candidates)
+    participation = route_participation(candidates, scenario.route, sample_stride=PARTICIPATION_SAMPLE_STRIDE)
+    return select_by_participation(candidates, participation, scenario.participation_fraction)
+
+
+def modal_for(scenario: Scenario) -> ModalModel:
+    """The modal model the scenario asks for (count, frequency cap, participation)."""
+    return mode_selection(scenario).modal
+
+
+def build_track(scenario: Scenario, layout: TurnoutLayout, line_names: tuple[str, ...],
+                modal: ModalModel | None = None):
     """Track model of the scenario: RigidTrack, ModalTrack (Exudyn-integrated), HoldTrack (FOH/SOH) or the
-    simplified moving track (seven dofs under each wheelset, fitted to the FE model)."""
+    simplified moving track (seven dofs under each wheelset, fitted to the FE model). A modal track takes `modal`
+    (default: :func:`modal_for`)."""
     if scenario.track == "rigid":
         return RigidTrack(line_names)
-    if scenario.track == "modal" and scenario.solver == "exudyn":
-        return ModalTrack(modal_for(scenario), line_names)
     if scenario.track == "modal":
-        return HoldTrack(modal_for(scenario), line_names, scenario.solver, scenario.step)
+        modal = modal if modal is not None else modal_for(scenario)
+        if scenario.solver == "exudyn":
+            return ModalTrack(modal, line_names)
+        return HoldTrack(modal, line_names, scenario.solver, scenario.step)
     if scenario.track == "simplified":
         return SimplifiedTrack(SimplifiedTrackParameters(), line_names, n_wheelsets=2)
     raise ValueError(f"track model {scenario.track!r} is not available in this build")
@@ -260,7 +286,8 @@ def run(scenario: Scenario | None = None, *, progress: bool = False) -> Simulati
     tables = route_tables(scenario.route)
     line_names = tuple(dict.fromkeys(n for side in tables.slot_lines for n in side if n)) + tuple(
         n for n in tables.check_line if n)
-    track = build_track(scenario, layout, line_names)
+    selection = mode_selection(scenario) if scenario.track == "modal" else None
+    track = build_track(scenario, layout, line_names, None if selection is None else selection.modal)
     residual = None
     if scenario.static_correction:
         if not isinstance(track, ModalTrack):
@@ -403,6 +430,12 @@ def run(scenario: Scenario | None = None, *, progress: bool = False) -> Simulati
     if not arrays:
         raise RuntimeError(f"the run produced no results ({status}: {message})")
     statistics = {"steps": n_steps, "time_step_s": scenario.step}
+    if selection is not None:
+        statistics.update(track_modes=selection.n_modes, mode_selection=selection.criterion,
+                          max_mode_frequency_hz=selection.max_frequency_hz)
+        if selection.captured_vertical is not None:
+            statistics.update(captured_vertical_flexibility=selection.captured_vertical,
+                              captured_lateral_flexibility=selection.captured_lateral)
     if contact.normal_solves:
         statistics["implicit_contact_solves"] = contact.normal_solves
         statistics["newton_iterations_per_solve"] = contact.normal_iterations / contact.normal_solves

@@ -96,6 +96,13 @@ class Scenario:
         Number of track modes M (``track = "modal"``); None when ``max_frequency_hz`` is given.
     max_frequency_hz : float or None
         Alternatively, keep the modes below this frequency [Hz].
+    participation_fraction : float or None
+        Mode selection by participation (:func:`turnout_fe.selection.select_by_participation`): of the candidate
+        modes that ``n_modes`` or ``max_frequency_hz`` give, keep the smallest set that captures this share
+        (0 < share <= 1) of the route's full vertical and of its full lateral static point flexibility at the
+        running rails [-]; None keeps all candidates. The candidates capture at most about half (500 modes:
+        47 % vertically, 55 % laterally on the diverging route), so this pairs with a frequency cap and usually
+        with ``static_correction``.
     static_correction : bool
         Add the residual static flexibility of the truncated modes at the contact points.
     time_step : float or None
@@ -125,6 +132,7 @@ class Scenario:
     solver: str = "exudyn"
     n_modes: int | None = 100
     max_frequency_hz: float | None = None
+    participation_fraction: float | None = None
     static_correction: bool = False
     time_step: float | None = None
     initial_lateral_offset: float = 0.0
@@ -161,6 +169,13 @@ class Scenario:
                 raise ValueError(f"n_modes must be a positive integer, got {self.n_modes!r}")
             if self.max_frequency_hz is not None and not (self.max_frequency_hz > 0):
                 raise ValueError(f"max_frequency_hz must be > 0, got {self.max_frequency_hz!r}")
+        if self.participation_fraction is not None:
+            if self.track != "modal":
+                raise ValueError(f"participation_fraction selects modes of the modal track; it needs track='modal', "
+                                 f"got track={self.track!r}")
+            f = self.participation_fraction
+            if isinstance(f, bool) or not isinstance(f, (int, float)) or not 0.0 < f <= 1.0:
+                raise ValueError(f"participation_fraction must be a number in (0, 1], got {f!r}")
         if self.direction == "facing" and not (self.end_x > self.start_x):
             raise ValueError(f"a facing run goes towards +X: end_x ({self.end_x}) must exceed start_x "
                              f"({self.start_x})")

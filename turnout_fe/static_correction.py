@@ -7,8 +7,12 @@ rows of :func:`turnout_fe.mapping.rail_point_matrix`. Their difference
 
     R = G_t K⁻¹ G_tᵀ − Ψ_t diag(1/ω²) Ψ_tᵀ        (3 x 3, symmetric, positive semi-definite)
 
-is the static flexibility of the truncated modes. Adding ``R f`` to the modal displacement of the contact point
-(``u = Ψ_t q + R f``) restores the exact static response while the truncated modes, which respond
+is the static flexibility of the truncated modes. It is a point flexibility: the truncated modes' coupling between
+two contact points is not in it. Under a standing bogie with 50 modes that coupling is the other rail's wheel through
+the sleepers (+9 % of the deflection on plain track) less the other wheelset's on the same rail (-2 %), so each
+rail deflection comes out 6.5-7.4 % low against the full FE solution under all four loads, and within 0.5 % of it
+under the wheel's own load (tests/models/test_mode_options.py). Adding ``R f`` to the modal displacement of the
+contact point (``u = Ψ_t q + R f``) restores the exact static response while the truncated modes, which respond
 quasi-statically below their eigenfrequencies, are not integrated in time (the mode-acceleration or
 residual-flexibility method). Because R is positive semi-definite the corrected point stays passive: it acts like an
 extra contact spring in series with the modal track.
