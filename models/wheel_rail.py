@@ -267,7 +267,10 @@ class WheelRailContact:
 
     def _rail_lateral_shift(self, X: np.ndarray, ch: np.ndarray, sh: np.ndarray, q: np.ndarray,
                             q_t: np.ndarray) -> np.ndarray:
-        """Mean lateral displacement (n_ws,) [m] of the nominal rail heads under each wheelset (track y)."""
+        """Lateral displacement (n_ws, 2) [m] of the nominal rail head under each wheel (left, right; track y).
+
+        A wheel off the FE model, or on a side without a rail line there, takes its wheelset's other side (both
+        zero off the model)."""
         n_ws = X.size
         tables = self.tables
         i = np.minimum(np.maximum(tables.stations.searchsorted(X), 1), tables.stations.size - 1)
@@ -277,7 +280,7 @@ class WheelRailContact:
         valid = line >= 0
         valid[valid] = self.lines.exists(line[valid], x2[valid])
         if not valid.any():
-            return np.zeros(n_ws)
+            return np.zeros((n_ws, 2))
         offset = np.zeros((int(valid.sum()), 3))
         offset[:, 2] = RAIL_AXIS_BELOW_TOP
         ws = np.repeat(np.arange(n_ws), 2)
@@ -285,7 +288,8 @@ class WheelRailContact:
         u, _ = self.track.displacement(self.track.head_rows(pts), q, q_t)
         lat = np.zeros(2 * n_ws)
         lat[valid] = ch[ws[valid]] * u[:, 1] - sh[ws[valid]] * u[:, 0]
-        return lat.reshape(n_ws, 2).sum(axis=1) / np.maximum(valid.reshape(n_ws, 2).sum(axis=1), 1)
+        lat, valid = lat.reshape(n_ws, 2), valid.reshape(n_ws, 2)
+        return np.where(valid, lat, lat[:, ::-1])
 
     def evaluate(self, positions, R_w, velocities, omega, q, q_t, keep: bool = False):
         """Forces (n_ws, 3) and torques (n_ws, 3) on the wheelset centres (global), generalised track loads.
@@ -340,11 +344,18 @@ class WheelRailContact:
         travel = np.sign(speed)
 
         # Rigid contact geometry at the wheelset's displacement relative to the rails (paper Section 4).
-        u_lat = self._rail_lateral_shift(X, ch, sh, q, q_t) if track.moves else np.zeros(n_ws)
-        look: PackedLookup = self.tables.lookup_packed(X, y_w - u_lat)
+        # Each wheel is looked up at its own displacement relative to its rail, y_w - u_k: where the gauge widens
+        # under a flange force, the wheels' positions on their rails differ from the wheelset's on the mean rail
+        # line by half the widening, and a flange contact angle changes by 0.7 rad within 0.6 mm of y (switch
+        # blade). A table row of side k holds only that side's points at nominal height and zero roll, so its
+        # points do not depend on the other side's y. Row 2 w + k of the look-up is wheel k of wheelset w.
+        u_side = self._rail_lateral_shift(X, ch, sh, q, q_t) if track.moves else np.zeros((n_ws, 2))
+        look: PackedLookup = self.tables.lookup_packed(np.repeat(X, 2), (y_w[:, None] - u_side).ravel())
+        own = np.arange(2 * n_ws) % 2
+        present = look.present[np.arange(2 * n_ws), own].reshape(n_ws, 2, -1)
 
         # Tabulated contact points and check-rail candidates, and their rail points in one track query.
-        ws_i, k_i, s_i = np.nonzero(look.present)
+        ws_i, k_i, s_i = np.nonzero(present)
         Xp = X[ws_i]
         line = self._running_line(self._slot_line[k_i, s_i], Xp)
         ok = self.lines.exists(line, Xp)
@@ -352,12 +363,13 @@ class WheelRailContact:
             # a slot whose rail line ends between the two stations it is interpolated from
             ws_i, k_i, s_i, line, Xp = ws_i[ok], k_i[ok], s_i[ok], line[ok], Xp[ok]
         n_p = ws_i.size
-        P = look.values[ws_i, :, k_i, s_i]  # (n_p, n_fields)
-        cw, ck = np.nonzero(np.isfinite(look.check_face) & (self._check_line >= 0))
+        P = look.values[2 * ws_i + k_i, :, k_i, s_i]  # (n_p, n_fields)
+        u_lat = u_side[ws_i, k_i]
+        cw, ck = np.nonzero(np.isfinite(look.check_face[::2]) & (self._check_line >= 0))
         line_c = self._check_line[ck]
         inside = self.lines.exists(line_c, X[cw])
         cw, ck, line_c = cw[inside], ck[inside], line_c[inside]
-        back = look.flange_back_y[cw, ck]
+        back = look.flange_back_y[2 * cw + ck, ck]
         pts = self.rail_points(np.concatenate([ws_i, cw]), np.concatenate([k_i, ck]),
                                np.concatenate([line, line_c]), np.concatenate([Xp, X[cw]]),
                                np.concatenate([P[:, _F["y_contact"]], back]),
@@ -381,14 +393,15 @@ class WheelRailContact:
         gamma = P[:, _F["contact_angle"]]
         n_y, n_z = -sig * np.sin(gamma), np.cos(gamma)  # contact normal (track axes, into the wheel); n_x = 0
         arm = sig * y_ct - y_w[ws_i]
-        lever = (sig * y_ct - (y_w - u_lat)[ws_i]) * n_z - (z_ct - (self.r0 + z_w[ws_i])) * n_y
-        delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat[ws_i]) * n_y + (u_rt[:, 2] - z_w[ws_i]) * n_z
+        lever = (sig * y_ct - (y_w[ws_i] - u_lat)) * n_z - (z_ct - (self.r0 + z_w[ws_i])) * n_y
+        delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat) * n_y + (u_rt[:, 2] - z_w[ws_i]) * n_z
                  - roll_w[ws_i] * lever)
         C_H = P[:, _F["C_H"]] if c.normal_law == "hertz" else None
         # Flange back against the check rail's guiding face (Eq. 30): the face moves with the check rail.
         n_c = cw.size
         sgn = SIGMA[ck]
-        delta_back = look.check_face[cw, ck] + sgn * (_to_track(u_all[n_p:], ch[cw], sh[cw])[:, 1] - u_lat[cw]) - back
+        u_check = _to_track(u_all[n_p:], ch[cw], sh[cw])[:, 1]
+        delta_back = look.check_face[2 * cw, ck] + sgn * (u_check - u_side[cw, ck]) - back
         compliance = getattr(track, "compliance", None)
         R_n = self._residual_rows(line, Xp) if self.residual is not None and n_p else None
         if (compliance is not None or R_n is not None) and n_p + n_c:
@@ -496,7 +509,7 @@ class WheelRailContact:
         if keep:
             check_t = np.zeros((n_ws, 2, 3))
             check_t[cw, ck] = f_c
-            shape = look.present.shape
+            shape = present.shape
 
             def scatter(values, width=None):
                 out = np.full(shape if width is None else shape + (width,), np.nan)
