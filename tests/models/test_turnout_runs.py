@@ -138,3 +138,17 @@ def test_two_point_contact_in_the_switch_panel_keeps_the_wheels_loaded():
     assert fz.min() > 0.5 * STATIC and fz.max() < 1.6 * STATIC
     both = (_slot_force(result, 0, 1, "main_right") > 1e3) & (_slot_force(result, 0, 1, "div_right") > 1e3)
     assert both[(x > 4.0) & (x < 5.5)].mean() > 0.9
+
+
+def test_simplified_track_carries_the_wheels_past_the_end_of_the_two_point_contact():
+    """The simplified track widens the gauge under the leading wheelset's flange force by about 1.2 mm (both
+    rails on their lateral pads). Looked up at the wheelset's displacement from the mean rail line, the right wheel
+    sat 0.6 mm too far out on the blade, up its flank (66 deg instead of 24 deg at the root); the tread on the
+    stock rail then carried it until the stock rail left the wheel's field edge at X = 9.25 m, the load fell from
+    101 to 0 kN and the wheelset derailed at 15.6 m. Each wheel looked up on its own rail: from X = 8.5 m to the
+    end of the switch panel both leading wheels stay within 0.8-1.25 x static (measured 0.94-1.06)."""
+    result = run(Scenario(track="simplified", start_x=-6.0, end_x=11.0, record_every=10))
+    assert result.complete, result.message
+    x = result.position[:, 0]
+    fz = result.vertical_force[(x > 8.5) & (x < 12.0), 0]
+    assert fz.min() > 0.8 * STATIC and fz.max() < 1.25 * STATIC
