@@ -274,24 +274,31 @@ class TurnoutLayout:
         self.design = design if design is not None else TurnoutDesign()
 
     # ---- route geometry -------------------------------------------------------------------------------------
-    @property
+    @cached_property
     def crossing_angle(self) -> float:
         """End angle of the diverging curve, atan(1/15) [rad]."""
         return float(np.arctan(self.design.crossing_tangent))
 
-    @property
+    @cached_property
     def x_curve_end(self) -> float:
         """X of the end of the circular curve, R sin(alpha) [m]."""
         return self.design.radius * np.sin(self.crossing_angle)
+
+    @cached_property
+    def _crossing_slope(self) -> float:
+        """dY/dX of the diverging straight behind the curve, tan(alpha) [-]."""
+        return np.tan(self.crossing_angle)
 
     def diverging_centre(self, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Centre line of the diverging route: Y [m] and heading angle [rad] at stations x [m]."""
         d = self.design
         x = np.asarray(x, dtype=float)
-        xc = np.clip(x, 0.0, self.x_curve_end)
+        # (np.minimum/np.maximum rather than np.clip and np.where: the same values at a fraction of the call cost,
+        # and the contact law asks for the centre at every evaluation)
+        xc = np.minimum(np.maximum(x, 0.0), self.x_curve_end)
         y_curve = d.radius - np.sqrt(d.radius**2 - xc**2)
         heading = np.arcsin(xc / d.radius)
-        y = y_curve + np.where(x > self.x_curve_end, (x - self.x_curve_end) * np.tan(self.crossing_angle), 0.0)
+        y = y_curve + np.maximum(x - self.x_curve_end, 0.0) * self._crossing_slope
         return y, heading
 
     def diverging_offset_line(self, x: np.ndarray | float, offset: float) -> np.ndarray:
