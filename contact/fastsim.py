@@ -66,8 +66,10 @@ DEFAULT_GRID = (8, 8)
 #: Order in which the inputs are stacked; the first four must be >= 0.
 _INPUT_NAMES = ("a", "b", "normal_force", "mu", "xi", "eta", "phi")
 
-#: a/L1 = (3/8) C11 G, a/L2 = (3/8) C22 G and (4/pi) C23 G, per unit G and C_ij.
-_FLEXIBILITY_FACTORS = np.array([[0.375], [0.375], [4.0 / np.pi]])
+#: Per unit G, the factors that turn the columns (xi C11, (b/a) c C23 phi, eta C22, c C23 phi) of the march
+#: coefficients into rigid slip times a / L_i: a/L1 = (3/8) C11 G, a/L2 = (3/8) C22 G, and (4/pi) C23 G
+#: phi times c / (a/b) = a b / L3 (x/a-slip of the spin) and times c = a**2 / L3 (y/b-slip), with c = sqrt(a b).
+_SLIP_FACTORS = np.array([0.375, 4.0 / np.pi, 0.375, 4.0 / np.pi])
 
 #: Added to the bound in the denominator of the slip factor [Pa]; it keeps
 #: bound / max(|p|, bound) free of 0/0 where the bound is zero (unloaded
@@ -101,15 +103,14 @@ class FastsimResult(NamedTuple):
 class _Grid(NamedTuple):
     """Dimensionless FASTSIM grid on the unit disk (x/a, y/b).
 
-    The march arrays are shaped (n_x, 1, n_y) to broadcast over patches.
+    The march runs over cells x strips x patches, shape (n_x, n_y, n_patches): one cell of all strips of all
+    patches is one contiguous row, and the (cell, strip) pairs flatten to n_x n_y rows for the matrix products.
     """
 
-    y: np.ndarray            # strip positions y/b, shape (1, 1, n_y)
-    step: np.ndarray         # march step Delta x / a into each cell
-    step_x: np.ndarray       # (x/a at which the rigid slip is taken) * step
-    bound_shape: np.ndarray  # cell-mean parabolic pressure, sum(. * area) = 1
+    slip: np.ndarray         # (n_x n_y, 4) complex: per unit march coefficient, the step into each cell
+    bound_shape: np.ndarray  # (n_x, n_y, 1) cell-mean parabolic pressure, sum(. * area) = 1
     area: np.ndarray         # cell areas / (a b), shape (n_x, n_y)
-    weights: np.ndarray      # (3, n_x, n_y): area, x/a * area, y/b * area
+    weights: np.ndarray      # (3, n_x n_y) complex: area, x/a * area, y/b * area
     total_area: float        # sum of the cell areas / (a b), -> pi
 
 
@@ -134,6 +135,13 @@ def _grid(n_x, n_y):
     is exact for the creepage forces (polynomials in y) and converges fast
     for the spin force. Without the cell means, marching point values from
     the leading edge biases the linear-limit forces by O(1/n_x).
+
+    The step into a cell, p_x + i p_y, is linear in the four march
+    coefficients of :func:`fastsim_kernel` (rigid slip rates alpha, gamma_x,
+    beta, gamma_y): real part (gamma_x y - alpha) step, imaginary part
+    -(beta step + gamma_y x_slip step). ``slip`` holds the four multipliers, so
+    that all steps of all patches are one matrix product; ``weights`` turns the
+    tractions into the force and moment sums in another.
     """
     y, width = leggauss(n_y)
     half_length = np.sqrt(1.0 - y * y)
@@ -147,15 +155,9 @@ def _grid(n_x, n_y):
     area = np.broadcast_to(width * dx, (n_x, n_y))
     bound_shape = 1.0 - y * y - x_mid * x_mid - dx * dx / 12.0
     bound_shape = bound_shape / np.sum(bound_shape * area)
-    weights = np.stack([area, x_mid * area, y * area])
-    arrays = [
-        y[np.newaxis, np.newaxis, :],
-        step[:, np.newaxis, :],
-        (x_slip * step)[:, np.newaxis, :],
-        bound_shape[:, np.newaxis, :],
-        np.ascontiguousarray(area),
-        weights,
-    ]
+    slip = np.stack([-step, y * step, -1j * step, -1j * (x_slip * step)], axis=-1).reshape(-1, 4)
+    weights = np.stack([area, x_mid * area, y * area]).reshape(3, -1).astype(complex)
+    arrays = [slip, bound_shape[:, :, np.newaxis], np.ascontiguousarray(area), weights]
     for array in arrays:
         array.setflags(write=False)
     return _Grid(*arrays, total_area=float(np.sum(area)))
@@ -292,7 +294,7 @@ def fastsim(a, b, normal_force, xi, eta, phi, mu=0.3, G=8.0e10, nu=0.28,
     fraction = None
     if adhesion:
         grid = _grid(n_x, n_y)
-        sticking = np.einsum("kpj,kj->p", (factor == 1.0).astype(float), grid.area)
+        sticking = np.einsum("kjp,kj->p", (factor == 1.0).astype(float), grid.area)
         fraction = (sticking / grid.total_area * loaded).reshape(shape)[()]
     return FastsimResult(F_x.reshape(shape)[()], F_y.reshape(shape)[()],
                          M_z.reshape(shape)[()], fraction)
@@ -306,32 +308,28 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, C11, C22, C23, G, n_grid, keep_fac
     already known: they depend only on a/b and nu, so a caller that needs them anyway (the contact law's
     semi-implicit creep) passes them instead of interpolating them twice. ``n_grid`` must be a valid (n_x, n_y)
     pair. Returns F_x, F_y [N], M_z [N m] on the wheel and, if ``keep_factor``, the
-    slip factors (n_x, n_patches, n_y) (1 where a cell adheres), else None.
+    slip factors (n_x, n_y, n_patches) (1 where a cell adheres), else None.
     """
     n_x, n_y = n_grid
     grid = _grid(n_x, n_y)
-    ratio = a / b
-    # Rigid slip times a / L_i [Pa]: a/L1 = 3 C11 G / 8, a/L2 = 3 C22 G / 8,
-    # and (4 C23 G / pi) phi times c / (a/b) = a b / L3 and c = a**2 / L3.
-    alpha = xi * C11 * (_FLEXIBILITY_FACTORS[0, 0] * G)
-    beta = eta * C22 * (_FLEXIBILITY_FACTORS[1, 0] * G)
-    spin = phi * C23 * (_FLEXIBILITY_FACTORS[2, 0] * G)
-    ab = a * b
-    gamma_y = (spin * np.sqrt(ab))[:, np.newaxis]
-    gamma_x = gamma_y / ratio[:, np.newaxis]
-    bound_scale = (mu * N / ab)[:, np.newaxis]
-
     n_patches = a.size
-    increment = np.empty((n_x, n_patches, n_y), dtype=complex)
-    increment.real = (gamma_x * grid.y - alpha[:, np.newaxis]) * grid.step
-    increment.imag = -beta[:, np.newaxis] * grid.step - gamma_y * grid.step_x
-    bound = bound_scale * grid.bound_shape
+    # March coefficients [Pa]: rigid slip times a / L_i (see _SLIP_FACTORS), for all patches at once; complex,
+    # since the steps they multiply are (complex matrix products are cheaper than mixed ones).
+    ab = a * b
+    coefficients = np.empty((4, n_patches), dtype=complex)
+    np.multiply(xi, C11, out=coefficients[0])
+    np.multiply(eta, C22, out=coefficients[2])
+    np.multiply(phi * C23, np.sqrt(ab), out=coefficients[3])
+    np.multiply(coefficients[3], b / a, out=coefficients[1])
+    coefficients *= (G * _SLIP_FACTORS)[:, np.newaxis]
+    increment = (grid.slip @ coefficients).reshape(n_x, n_y, n_patches)
+    bound = grid.bound_shape * (mu * N / ab)
     bound_floor = bound + _TINY_BOUND
 
     traction = np.empty_like(increment)
     factor = np.empty(increment.shape, dtype=float)
-    magnitude = np.empty((n_patches, n_y), dtype=float)
-    previous = np.zeros((n_patches, n_y), dtype=complex)
+    magnitude = np.empty((n_y, n_patches), dtype=float)
+    previous = np.zeros((n_y, n_patches), dtype=complex)
     for k in range(n_x):
         current = traction[k]
         np.add(previous, increment[k], out=current)
@@ -341,7 +339,7 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, C11, C22, C23, G, n_grid, keep_fac
         current *= factor[k]
         previous = current
 
-    sums = np.einsum("kpj,mkj->mp", traction, grid.weights)
+    sums = grid.weights @ traction.reshape(n_x * n_y, n_patches)
     F_x = ab * sums[0].real
     F_y = ab * sums[0].imag
     M_z = ab * (a * sums[1].imag - b * sums[2].real)
