@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["KalkerCoefficients", "kalker_coefficients"]
+__all__ = ["KalkerCoefficients", "kalker_coefficients", "kalker_kernel"]
 
 #: Poisson's ratios of the table columns [-].
 _NU_NODES = (0.0, 0.25, 0.5)
@@ -145,16 +145,34 @@ def _log_table(weights):
     return np.log(mixed) / exponent
 
 
+#: The inner table rows: searching them gives the interval of an ln(a/b) within the table directly.
+_INNER_LOG_AOB_NODES = _LOG_AOB_NODES[1:-1]
+
+
 @lru_cache(maxsize=64)
-def _log_table_at(nu):
-    """ln C_ij at the rows and their slopes in ln(a/b) between rows, shapes
-    (4, 19) and (4, 18), for one Poisson's ratio; cached because the simulator
-    calls with one material throughout."""
+def _segments_at(nu):
+    """Per interval between successive table rows, for one Poisson's ratio: ln C_ij at its lower row (rows 0-3),
+    their slopes in ln(a/b) (rows 4-7) and the lower row's ln(a/b) (row 8), shape (9, 18); cached because the
+    simulator calls with one material throughout, and packed so that a look-up is one gather."""
     table = _log_table(_poisson_weights(np.float64(nu)))
     slopes = np.diff(table, axis=1) / np.diff(_LOG_AOB_NODES)
-    table.setflags(write=False)
-    slopes.setflags(write=False)
-    return table, slopes
+    segments = np.concatenate([table[:, :-1], slopes, _LOG_AOB_NODES[np.newaxis, :-1]])
+    segments.setflags(write=False)
+    return segments
+
+
+def _table_rows(ratio):
+    """ln(a/b) clamped to the table, and the interval (lower row) it falls in (step 2 of the rule)."""
+    log_ratio = np.minimum(np.maximum(np.log(ratio), _LOG_AOB_NODES[0]), _LOG_AOB_NODES[-1])
+    return log_ratio, _INNER_LOG_AOB_NODES.searchsorted(log_ratio, side="right")
+
+
+def kalker_kernel(a_over_b, nu):
+    """C11, C22, C23, C33 stacked, shape (4, ...), for axis ratios a/b of any shape within the table range and one
+    Poisson's ratio nu (float), without input checks: the time-loop entry of :func:`kalker_coefficients`."""
+    log_ratio, row = _table_rows(a_over_b)
+    segment = _segments_at(nu)[:, row]
+    return np.exp(segment[:4] + segment[4:8] * (log_ratio - segment[8]))
 
 
 def kalker_coefficients(a_over_b, nu):
@@ -229,19 +247,17 @@ def kalker_coefficients(a_over_b, nu):
                 f"a_over_b of shape {ratio.shape} and nu of shape {nu.shape} do not "
                 "broadcast together"
             ) from err
-    nodes = _LOG_AOB_NODES
-    log_ratio = np.minimum(np.maximum(np.log(ratio), nodes[0]), nodes[-1])
-    row = np.minimum(np.searchsorted(nodes, log_ratio, side="right") - 1, nodes.size - 2)
     if nu.ndim == 0:
-        table, slopes = _log_table_at(float(nu))
-        log_c_row, slope = table[:, row], slopes[:, row]
+        coefficients = kalker_kernel(ratio, float(nu))
     else:
+        nodes = _LOG_AOB_NODES
+        log_ratio, row = _table_rows(ratio)
         table = _log_table(_poisson_weights(nu))
         index = row[np.newaxis, np.newaxis]
         log_c_row = np.take_along_axis(table, index, axis=1)[:, 0]
         slope = (np.take_along_axis(table, index + 1, axis=1)[:, 0] - log_c_row) / (
             nodes[row + 1] - nodes[row])
-    coefficients = np.exp(log_c_row + slope * (log_ratio - nodes[row]))
+        coefficients = np.exp(log_c_row + slope * (log_ratio - nodes[row]))
     if coefficients.ndim == 1:
         return KalkerCoefficients(*coefficients.tolist())
     return KalkerCoefficients(*coefficients)

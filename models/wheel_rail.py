@@ -36,7 +36,7 @@ import numpy as np
 from contact.checkrail import check_rail_force
 from contact.fastsim import fastsim_kernel
 from contact.hertz import normal_force_hertz, normal_force_linear
-from contact.kalker import kalker_coefficients
+from contact.kalker import kalker_kernel
 from contact.route_tables import POINT_FIELDS, PackedLookup, RouteContactTables
 from models.scenario import ContactParameters
 from models.track import RailPoints
@@ -441,7 +441,9 @@ class WheelRailContact:
             cube = np.cbrt(Fn[L])
             a = P[L, _F["a1"]] * cube
             b = P[L, _F["b1"]] * cube
-            C11, C22, C23, _ = kalker_coefficients(a / b, c.poisson_ratio)
+            # a/b lies in Kalker's table by construction: the tables' a1/b1 do (CURVATURE_RATIO_LIMIT), and so does
+            # any interpolation of them (a weighted mean of a1 over one of b1 lies between the corner ratios)
+            C11, C22, C23, _ = kalker_kernel(a / b, c.poisson_ratio)
             eta_L = eta[L]
             if compliance is not None:
                 # The rail point also yields in velocity to the stage's own lateral creep force (HoldTrack):
