@@ -44,6 +44,7 @@ __all__ = [
     "CheckRailParameters",
     "check_rail_deformation",
     "check_rail_force",
+    "check_rail_force_kernel",
 ]
 
 
@@ -170,7 +171,17 @@ def check_rail_force(delta_back, v_slip, yaw, k_back=1e9, mu_back=0.15):
         raise ValueError(
             f"delta_back, v_slip and yaw do not broadcast: shapes {[v.shape for v in values]}"
         ) from err
-    normal = parameters.k_back * np.maximum(delta, 0.0)
-    friction = parameters.mu_back * normal
-    force = np.stack([np.sign(slip) * friction, normal, -np.sign(psi) * friction], axis=-1)
+    normal, force = check_rail_force_kernel(delta, slip, psi, parameters.k_back, parameters.mu_back)
     return CheckRailForce(np.asarray(normal)[()], force)
+
+
+def check_rail_force_kernel(delta_back, v_slip, yaw, k_back, mu_back):
+    """:func:`check_rail_force` without input checks, the time-loop entry: arrays of one shape (...) and valid
+    k_back [N/m], mu_back [-]; returns F_n,back (...) [N] and Eq. (31), shape (..., 3) [N]."""
+    normal = k_back * np.maximum(delta_back, 0.0)
+    friction = mu_back * normal
+    force = np.empty(normal.shape + (3,))
+    force[..., 0] = np.sign(v_slip) * friction
+    force[..., 1] = normal
+    force[..., 2] = -np.sign(yaw) * friction
+    return normal, force

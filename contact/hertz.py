@@ -34,7 +34,9 @@ __all__ = [
     "hertz_stiffness",
     "linearised_hertz_stiffness",
     "normal_force_hertz",
+    "normal_force_hertz_kernel",
     "normal_force_linear",
+    "normal_force_linear_kernel",
 ]
 
 #: Iterations allowed for the axis-ratio equation; the Illinois iteration
@@ -341,8 +343,13 @@ def normal_force_hertz(delta, C_H):
         raise ValueError("delta must be finite [m]; got nan or inf")
     if not np.all(np.isfinite(C_H) & (C_H > 0.0)):
         raise ValueError(f"C_H must be finite and > 0 N/m^1.5, got min {np.min(C_H)!r}")
+    return np.asarray(normal_force_hertz_kernel(delta, C_H))[()]
+
+
+def normal_force_hertz_kernel(delta, C_H):
+    """:func:`normal_force_hertz` without input checks (arrays that broadcast), the time-loop entry [N]."""
     compression = np.maximum(delta, 0.0)
-    return np.asarray(C_H * compression * np.sqrt(compression))[()]
+    return C_H * compression * np.sqrt(compression)
 
 
 def normal_force_linear(delta, k_H=1e9):
@@ -373,7 +380,12 @@ def normal_force_linear(delta, k_H=1e9):
         raise ValueError("delta must be finite [m]; got nan or inf")
     if not np.all(np.isfinite(k_H) & (k_H > 0.0)):
         raise ValueError(f"k_H must be finite and > 0 N/m, got min {np.min(k_H)!r}")
-    return np.asarray(k_H * np.maximum(delta, 0.0))[()]
+    return np.asarray(normal_force_linear_kernel(delta, k_H))[()]
+
+
+def normal_force_linear_kernel(delta, k_H):
+    """:func:`normal_force_linear` without input checks (arrays that broadcast), the time-loop entry [N]."""
+    return k_H * np.maximum(delta, 0.0)
 
 
 def linearised_hertz_stiffness(C_H, normal_force):

@@ -33,9 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contact.checkrail import check_rail_force
+from contact.checkrail import check_rail_force_kernel
 from contact.fastsim import fastsim_kernel
-from contact.hertz import normal_force_hertz, normal_force_linear
+from contact.hertz import normal_force_hertz_kernel, normal_force_linear_kernel
 from contact.kalker import kalker_kernel
 from contact.route_tables import POINT_FIELDS, PackedLookup, RouteContactTables
 from models.scenario import ContactParameters
@@ -221,15 +221,12 @@ class WheelRailContact:
 
         A non-finite deformation is an invalid (unstable) state: FloatingPointError.
         """
-        if not np.all(np.isfinite(delta)):
+        if not np.isfinite(delta).all():
             raise FloatingPointError("non-finite normal deformation: the state is invalid (instability)")
         if C_H is None:
-            return normal_force_linear(delta, k)
-        hertz = np.isfinite(C_H)
-        F = np.empty_like(delta)
-        F[hertz] = normal_force_hertz(delta[hertz], C_H[hertz])
-        F[~hertz] = normal_force_linear(delta[~hertz], np.broadcast_to(k, delta.shape)[~hertz])
-        return F
+            return normal_force_linear_kernel(delta, k)
+        # (the Hertz law gives NaN where C_H is, and np.where takes the spring there)
+        return np.where(np.isfinite(C_H), normal_force_hertz_kernel(delta, C_H), normal_force_linear_kernel(delta, k))
 
     def _normal_solve(self, delta_free: np.ndarray, A: np.ndarray, k: np.ndarray | float, C_H: np.ndarray | None,
                       tolerance: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
@@ -476,11 +473,12 @@ class WheelRailContact:
             if delta_back.max() > 0:
                 # longitudinal velocity of the flange-back point over the (nearly still) check rail: v - omega r_b
                 v_slip = v_t[cw, 0] + w_t[cw, 1] * rb_z - w_t[cw, 2] * rb_y
-                res = check_rail_force(delta_back, v_slip, yaw_w[cw], k_back=c.check_rail.k_back,
-                                       mu_back=c.check_rail.mu_back)
+                _, load = check_rail_force_kernel(delta_back, v_slip, yaw_w[cw], c.check_rail.k_back,
+                                                  c.check_rail.mu_back)
                 # Eq. 31 gives the load on the check rail with the rail on the +y side of its face; here the check
                 # rail lies between the flange back and the track centre, so its lateral sense is -sigma.
-                f_c = -res.force * np.stack([np.ones(n_c), -sgn, np.ones(n_c)], axis=1)
+                f_c = -load
+                f_c[:, 1] *= -sgn
             T_c = np.empty((n_c, 3))
             T_c[:, 0] = rb_y * f_c[:, 2] - rb_z * f_c[:, 1]
             T_c[:, 1] = rb_z * f_c[:, 0]
