@@ -23,6 +23,7 @@ import os
 from dataclasses import dataclass, fields, replace
 from functools import cached_property
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -83,6 +84,15 @@ def default_stations(sections: TurnoutSections, route: str) -> np.ndarray:
     ]
     x = np.unique(np.round(np.concatenate([np.asarray(p, dtype=float) for p in pieces]), 6))
     return x[(x >= x0) & (x <= x1)]
+
+
+def _bracket(nodes: np.ndarray, steps: np.ndarray, v: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Interval i of each v among increasing nodes (the first or last for v outside) and the linear weights
+    (1 - t, t) of its ends, written to out (2, n); steps = np.diff(nodes). Returns i."""
+    i = nodes[1:-1].searchsorted(v, side="right")
+    np.divide(v - nodes[i], steps[i], out=out[1])
+    np.subtract(1.0, out[1], out=out[0])
+    return i
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,57 +239,87 @@ class RouteContactTables:
         # (np.minimum/np.maximum rather than np.clip: a quarter of the call cost, and this runs every stage)
         st = self.stations
         xs = np.minimum(np.maximum(x, st[0]), st[-1])
-        i = np.minimum(np.maximum(st.searchsorted(xs, side="right") - 1, 0), st.size - 2)
-        tx = (xs - st[i]) / (st[i + 1] - st[i])
-        j = np.minimum(np.maximum(self.y.searchsorted(y, side="right") - 1, 0), self.y.size - 2)
-        ty = (y - self.y[j]) / (self.y[j + 1] - self.y[j])
         n = x.size
-        ii = np.empty((4, n), int)
-        jj = np.empty((4, n), int)
-        ii[0] = ii[2] = i
-        ii[1] = ii[3] = i + 1
-        jj[0] = jj[1] = j
-        jj[2] = jj[3] = j + 1
-        w = np.empty((4, n))
-        w[0] = (1 - tx) * (1 - ty)
-        w[1] = tx * (1 - ty)
-        w[2] = (1 - tx) * ty
-        w[3] = tx * ty
+        # t[a] = (1 - t_a, t_a): the linear weights along the station, y (and yaw) axes
+        t = np.empty((2 if self.yaw is None else 3, 2, n))
+        i = _bracket(st, self._station_steps, xs, t[0])
+        j = _bracket(self.y, self._y_steps, y, t[1])
+        # the four corners (i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1), as rows of the flattened table
+        row = i * self.y.size + j
+        w = (t[1][:, np.newaxis] * t[0][np.newaxis]).reshape(4, n)
         if self.yaw is None:
-            acc = np.einsum("cn,cnk->nk", w, self._packed[ii, jj])
+            corner = row + self._corner_offsets
         else:
             yaw = np.atleast_1d(np.asarray(yaw, dtype=float))
             if not (yaw.min() >= self.yaw[0] and yaw.max() <= self.yaw[-1]):
                 bad = yaw[~(np.isfinite(yaw) & (yaw >= self.yaw[0]) & (yaw <= self.yaw[-1]))][0]
                 raise OutOfTableRange(f"wheelset yaw {bad * 1e3:.3f} mrad outside the contact table "
                                       f"[{self.yaw[0] * 1e3:.1f}, {self.yaw[-1] * 1e3:.1f}] mrad")
-            k = np.minimum(np.maximum(self.yaw.searchsorted(yaw, side="right") - 1, 0), self.yaw.size - 2)
-            tw = (yaw - self.yaw[k]) / (self.yaw[k + 1] - self.yaw[k])
-            # The yaw blocks one after the other along the station axis (block k from row k n_st): the four
-            # corners of the two neighbouring yaw angles, weighted linearly in yaw.
-            rows = self._packed.reshape(-1, *self._packed.shape[2:])
-            n_st = st.size
-            ii = np.concatenate([ii + k * n_st, ii + (k + 1) * n_st])
-            jj = np.concatenate([jj, jj])
-            w = np.concatenate([w * (1 - tw), w * tw])
-            acc = np.einsum("cn,cnk->nk", w, rows[ii, jj])
+            k = _bracket(self.yaw, self._yaw_steps, yaw, t[2])
+            # the same four corners at the yaw angles k and k + 1
+            corner = (row + k * self.y.size * st.size) + self._yaw_offsets
+            w = (t[2][:, np.newaxis] * w[np.newaxis]).reshape(8, n)
+        acc = np.einsum("cn,cnk->nk", w, self._rows.take(corner, axis=0))
         if acc[:, 0].min() < 1.0 - 1e-12:  # an unsolved corner carries weight
             k = int(np.flatnonzero(acc[:, 0] < 1.0 - 1e-12)[0])
             raise OutOfTableRange(f"no rigid contact solution next to X = {x[k]:.3f} m, y = {y[k] * 1e3:.3f} mm: "
                                   f"risk of derailment")
         n_s = self.n_slots
         n_p = 2 * n_s
-        n_f = len(self._fields)
         weight = acc[:, 5:5 + n_p]
         present = weight >= 0.5
-        values = acc[:, 5 + n_p:].reshape(x.size, n_f, n_p) / np.where(present, weight, 1.0)[:, None]
-        # The check face varies along the flares: interpolate it where both stations have a check rail, and take
-        # the nearer station at the rail's ends (bracketed 10 mm either side by the stations).
-        face_i, face_j = self.check_face[i], self.check_face[i + 1]
-        lerp = (1 - tx)[:, None] * face_i + tx[:, None] * face_j
-        check_face = np.where(np.isfinite(lerp), lerp, np.where((tx < 0.5)[:, None], face_i, face_j))
-        return PackedLookup(roll=acc[:, 1], z=acc[:, 2], flange_back_y=acc[:, 3:5], check_face=check_face,
-                            present=present.reshape(x.size, 2, n_s), values=values.reshape(x.size, n_f, 2, n_s))
+        # (absent points may hold anything: dividing them by the floor 0.5 spares a select)
+        values = acc[:, 5 + n_p:].reshape(n, -1, n_p) / np.maximum(weight, 0.5)[:, None]
+        return PackedLookup(roll=acc[:, 1], z=acc[:, 2], flange_back_y=acc[:, 3:5],
+                            check_face=self._check_face_at(i, t[0]), present=present.reshape(n, 2, n_s),
+                            values=values.reshape(n, -1, 2, n_s))
+
+    def _check_face_at(self, i: np.ndarray, tx: np.ndarray) -> np.ndarray:
+        """Check-face distance (n, 2) [m] between stations i and i + 1 at the weights tx = (1 - t, t) (2, n).
+
+        The check face varies along the flares: interpolate it where both stations have a check rail, and take
+        the nearer station at the rail's ends (bracketed 10 mm either side by the stations).
+        """
+        if self._check_faces is None:  # a route without check rails
+            return np.full((i.size, 2), np.nan)
+        face = self._check_faces[i]  # (n, 2 ends, 2 sides)
+        lerp = tx[0, :, None] * face[:, 0] + tx[1, :, None] * face[:, 1]
+        return np.where(np.isfinite(lerp), lerp, np.where((tx[1] < 0.5)[:, None], face[:, 0], face[:, 1]))
+
+    @cached_property
+    def _check_faces(self) -> np.ndarray | None:
+        """check_face at both ends of each station interval (n_st - 1, 2, 2); None where the route has none."""
+        if not np.isfinite(self.check_face).any():
+            return None
+        return np.stack([self.check_face[:-1], self.check_face[1:]], axis=1)
+
+    @cached_property
+    def _station_steps(self) -> np.ndarray:
+        return np.diff(self.stations)
+
+    @cached_property
+    def _y_steps(self) -> np.ndarray:
+        return np.diff(self.y)
+
+    @cached_property
+    def _yaw_steps(self) -> np.ndarray:
+        return np.diff(self.yaw)
+
+    @cached_property
+    def _corner_offsets(self) -> np.ndarray:
+        """Rows of the corners (i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1) from row (i, j) of :attr:`_rows`."""
+        n_y = self.y.size
+        return np.array([0, n_y, 1, n_y + 1])[:, np.newaxis]
+
+    @cached_property
+    def _yaw_offsets(self) -> np.ndarray:
+        """Rows of the four corners at yaw angles k and k + 1 from those at k (8, 1)."""
+        return np.concatenate([self._corner_offsets, self._corner_offsets + self.stations.size * self.y.size])
+
+    @cached_property
+    def _rows(self) -> np.ndarray:
+        """:attr:`_packed` with one row per table entry ([yaw,] station, y), for gathers by a flat index."""
+        return self._packed.reshape(-1, self._packed.shape[-1])
 
     @cached_property
     def _packed(self) -> np.ndarray:
@@ -332,8 +372,7 @@ class RouteContactTables:
         return cls(**values)
 
 
-@dataclass(frozen=True)
-class PackedLookup:
+class PackedLookup(NamedTuple):
     """Interpolated contact geometry of n wheelsets with the point fields packed (see :meth:`RouteContactTables.lookup_packed`).
 
     Arrays: roll [rad], z [m] (n,); flange_back_y, check_face [m] (n, 2); present (n, 2, n_slots);
