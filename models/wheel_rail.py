@@ -66,11 +66,11 @@ def _to_track(v: np.ndarray, ch: np.ndarray, sh: np.ndarray) -> np.ndarray:
 
 
 def _to_global(v: np.ndarray, ch: np.ndarray, sh: np.ndarray) -> np.ndarray:
-    """Track-frame vectors (n, 3) to global axes: A_t v."""
+    """Track-frame vectors (..., n, 3) to global axes: A_t v."""
     out = np.empty_like(v)
-    out[:, 0] = ch * v[:, 0] - sh * v[:, 1]
-    out[:, 1] = sh * v[:, 0] + ch * v[:, 1]
-    out[:, 2] = v[:, 2]
+    out[..., 0] = ch * v[..., 0] - sh * v[..., 1]
+    out[..., 1] = sh * v[..., 0] + ch * v[..., 1]
+    out[..., 2] = v[..., 2]
     return out
 
 
@@ -90,11 +90,18 @@ class RailLineGeometry:
         self._key = np.concatenate([ln.x + _LINE_KEY * k for k, ln in enumerate(lines)])
         self._y = np.concatenate([ln.y for ln in lines])
         self._model_span = (float(layout.grid_x[0]), float(layout.grid_x[-1]))
+        self._span = (self.first_x - 1e-9, self.last_x + 1e-9)
 
     def exists(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Whether each line exists at its station x [m]; beyond the FE model the plain track always does."""
+        return self.exists_at(x)[np.arange(x.size), line]
+
+    def exists_at(self, x: np.ndarray) -> np.ndarray:
+        """Whether every line exists at each station x (n,) [m], shape (n, n_lines): a table that all points of a
+        wheelset look up."""
+        x = x[:, np.newaxis]
         return ((x < self._model_span[0]) | (x > self._model_span[1])
-                | ((x >= self.first_x[line] - 1e-9) & (x <= self.last_x[line] + 1e-9)))
+                | ((x >= self._span[0]) & (x <= self._span[1])))
 
     def y(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Plan Y [m] of the lines at stations x [m], clamped to each line's span (outside it a point is unused)."""
@@ -175,9 +182,15 @@ class WheelRailContact:
         self._residual_lines = (np.array([n in residual.lines for n in lines]) if residual is not None else None)
         self.normal_iterations = 0
         self.normal_solves = 0
-        self._continuation = None
+        # In front of the split the diverging nose leg's surface is the monoblock nose: the rail line each line
+        # runs on there (itself but for the diverging leg), and the slots' lines on either side of the split.
+        self._x_split = float(layout.x_nose_split)
+        self._line_in_front = np.arange(len(lines))
         if "nose_div" in lines and "nose_main" in lines:
-            self._continuation = (lines.index("nose_div"), lines.index("nose_main"), float(layout.x_nose_split))
+            self._line_in_front[lines.index("nose_div")] = lines.index("nose_main")
+        self._slot_running_line = np.stack([self._slot_line, np.where(self._slot_line >= 0,
+                                                                      self._line_in_front[self._slot_line], -1)])
+        self._check_sides = self._check_line >= 0
         # Nominal rail head of each side at every station: the first rail the centred wheelset (y = 0) touches.
         # The rails' mean lateral displacement is measured there (paper Section 4).
         centred = tables.lookup_packed(tables.stations, np.zeros(tables.stations.size)).present
@@ -187,10 +200,7 @@ class WheelRailContact:
     # ---- route geometry -------------------------------------------------------------------------------------
     def _running_line(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Rail line a point runs on: in front of the split the diverging nose leg's surface is the monoblock nose."""
-        if self._continuation is None:
-            return line
-        div, main, x_split = self._continuation
-        return np.where((line == div) & (x < x_split), main, line)
+        return np.where(x < self._x_split, self._line_in_front[line], line)
 
     def rail_points(self, ws: np.ndarray, side: np.ndarray, line: np.ndarray, x: np.ndarray,
                     y_contact: np.ndarray, z_contact: np.ndarray, y_centre: np.ndarray,
@@ -320,54 +330,69 @@ class WheelRailContact:
         X = positions[:, 0]
         y_c, heading = self.layout.route_centre(self.route, X)
         ch, sh = np.cos(heading), np.sin(heading)
-        kin = np.empty((4, n_ws, 3))
+        # Wheelset state in the track frame, (5, n_ws, 3), so that the contact points take theirs in one gather:
+        # centre (0, y_w, z_w) from the nominal position, axle direction, velocity, angular velocity, and
+        # (roll, rails' mean lateral displacement u_lat, yaw).
+        kin = np.empty((5, n_ws, 3))
         kin[0, :, 0] = 0.0
         kin[0, :, 1] = positions[:, 1] - y_c
         kin[0, :, 2] = positions[:, 2]
-        kin[1], kin[2], kin[3] = R_w[:, :, 1], velocities, omega
-        rel, axle, v_t, w_t = _to_track(kin, ch, sh)
-        y_w, z_w = rel[:, 1], rel[:, 2] - self.r0
-        axle = axle * np.sign(axle[:, 1:2])  # a wheelset running backwards (trailing move) has its axle to the right
-        roll_w = np.arctan2(axle[:, 2], axle[:, 1])
-        yaw_w = np.arctan2(-axle[:, 0], axle[:, 1])
-        speed = v_t[:, 0]
-        V = np.abs(speed)
-        if V.min() <= 0:
+        kin[1], kin[2], kin[3], kin[4] = R_w[:, :, 1], velocities, omega, 0.0
+        state = _to_track(kin, ch, sh)
+        state[0, :, 2] -= self.r0
+        axle, v_t, w_t, extra = state[1], state[2], state[3], state[4]
+        axle *= np.sign(axle[:, 1:2])  # a wheelset running backwards (trailing move) has its axle to the right
+        np.arctan2(axle[:, 2], axle[:, 1], out=extra[:, 0])
+        np.arctan2(-axle[:, 0], axle[:, 1], out=extra[:, 2])
+        y_w, z_w, roll_w, u_lat, yaw_w = state[0, :, 1], state[0, :, 2], extra[:, 0], extra[:, 1], extra[:, 2]
+        if np.abs(v_t[:, 0]).min() <= 0:
             raise ValueError("a wheelset has no forward speed: creepages are undefined")
-        travel = np.sign(speed)
 
         # Rigid contact geometry at the wheelset's displacement relative to the rails (paper Section 4).
-        u_lat = self._rail_lateral_shift(X, ch, sh, q, q_t) if track.moves else np.zeros(n_ws)
+        u_lat[:] = self._rail_lateral_shift(X, ch, sh, q, q_t) if track.moves else 0.0
         look: PackedLookup = self.tables.lookup_packed(X, y_w - u_lat)
 
-        # Tabulated contact points and check-rail candidates, and their rail points in one track query.
+        # Tabulated contact points and check-rail candidates on rail lines that exist under their wheelset.
+        exists = self.lines.exists_at(X)  # (n_ws, n_lines)
         ws_i, k_i, s_i = np.nonzero(look.present)
-        Xp = X[ws_i]
-        line = self._running_line(self._slot_line[k_i, s_i], Xp)
-        ok = self.lines.exists(line, Xp)
+        line = self._slot_running_line[(X < self._x_split)[ws_i].astype(int), k_i, s_i]
+        ok = exists[ws_i, line]
         if not ok.all():
             # a slot whose rail line ends between the two stations it is interpolated from
-            ws_i, k_i, s_i, line, Xp = ws_i[ok], k_i[ok], s_i[ok], line[ok], Xp[ok]
+            ws_i, k_i, s_i, line = ws_i[ok], k_i[ok], s_i[ok], line[ok]
         n_p = ws_i.size
         P = look.values[ws_i, :, k_i, s_i]  # (n_p, n_fields)
-        cw, ck = np.nonzero(np.isfinite(look.check_face) & (self._check_line >= 0))
+        sp = state[:, ws_i]  # the points' wheelset states
+        cw, ck = np.nonzero(np.isfinite(look.check_face) & self._check_sides)
         line_c = self._check_line[ck]
-        inside = self.lines.exists(line_c, X[cw])
-        cw, ck, line_c = cw[inside], ck[inside], line_c[inside]
+        inside = exists[cw, line_c]
+        if not inside.all():
+            cw, ck, line_c = cw[inside], ck[inside], line_c[inside]
+        n_c = cw.size
+        sc = state[:, cw]  # the check-rail candidates' wheelset states
         back = look.flange_back_y[cw, ck]
-        pts = self.rail_points(np.concatenate([ws_i, cw]), np.concatenate([k_i, ck]),
-                               np.concatenate([line, line_c]), np.concatenate([Xp, X[cw]]),
-                               np.concatenate([P[:, _F["y_contact"]], back]),
-                               np.concatenate([P[:, _F["z_contact"]], np.full(cw.size, FLANGE_BACK_CONTACT_Z
-                                                                              - CHECK_RAIL_AXIS_Z
-                                                                              - RAIL_AXIS_BELOW_TOP)]),
-                               np.concatenate([y_c[ws_i], y_c[cw]]), np.concatenate([ch[ws_i], ch[cw]]))
-        rows_all = track.point_rows(pts)
-        u_all, v_all = track.displacement(rows_all, q, q_t)
-        rows, u_r, v_r = rows_all[:n_p], u_all[:n_p], v_all[:n_p]
+        sgn = SIGMA[ck]
+
+        # Rail displacement and velocity (track axes) at the contact points and the check rails' faces, in one
+        # track query; rigid rails stay where they are.
+        Xp = X[ws_i]
         chp, shp = ch[ws_i], sh[ws_i]
-        u_rt = _to_track(u_r, chp, shp)
-        v_rt = _to_track(v_r, chp, shp)
+        if track.moves:
+            pts = self.rail_points(np.concatenate([ws_i, cw]), np.concatenate([k_i, ck]),
+                                   np.concatenate([line, line_c]), np.concatenate([Xp, X[cw]]),
+                                   np.concatenate([P[:, _F["y_contact"]], back]),
+                                   np.concatenate([P[:, _F["z_contact"]], np.full(n_c, FLANGE_BACK_CONTACT_Z
+                                                                                  - CHECK_RAIL_AXIS_Z
+                                                                                  - RAIL_AXIS_BELOW_TOP)]),
+                                   np.concatenate([y_c[ws_i], y_c[cw]]), np.concatenate([chp, ch[cw]]))
+            rows_all = track.point_rows(pts)
+            u_all, v_all = track.displacement(rows_all, q, q_t)
+            rows, u_r, v_r = rows_all[:n_p], u_all[:n_p], v_all[:n_p]
+            u_rt, v_rt = _to_track(np.stack([u_r, v_r]), chp, shp)
+            u_back = _to_track(u_all[n_p:], ch[cw], sh[cw])[:, 1]
+        else:
+            u_r = u_rt = v_rt = np.zeros((n_p, 3))
+            u_back = np.zeros(n_c)
 
         # Normal deformation from the nominal gap (contact.route_tables.nominal_gap): rail point motion minus the
         # rigid motion of the wheel point from the nominal wheelset state (height, and roll about the axle, which
@@ -377,15 +402,16 @@ class WheelRailContact:
         y_ct, z_ct = P[:, _F["y_contact"]], P[:, _F["z_contact"]]
         gamma = P[:, _F["contact_angle"]]
         n_y, n_z = -sig * np.sin(gamma), np.cos(gamma)  # contact normal (track axes, into the wheel); n_x = 0
-        arm = sig * y_ct - y_w[ws_i]
-        lever = (sig * y_ct - (y_w - u_lat)[ws_i]) * n_z - (z_ct - (self.r0 + z_w[ws_i])) * n_y
-        delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat[ws_i]) * n_y + (u_rt[:, 2] - z_w[ws_i]) * n_z
-                 - roll_w[ws_i] * lever)
+        y_wp, z_wp, roll_p, u_lat_p = sp[0, :, 1], sp[0, :, 2], sp[4, :, 0], sp[4, :, 1]
+        side_y = sig * y_ct
+        r_y = side_y - y_wp  # the point from the wheelset centre (track axes; r_x = 0)
+        r_z = z_ct - (self.r0 + z_wp)
+        lever = (side_y - (y_wp - u_lat_p)) * n_z - r_z * n_y
+        delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat_p) * n_y + (u_rt[:, 2] - z_wp) * n_z
+                 - roll_p * lever)
         C_H = P[:, _F["C_H"]] if c.normal_law == "hertz" else None
         # Flange back against the check rail's guiding face (Eq. 30): the face moves with the check rail.
-        n_c = cw.size
-        sgn = SIGMA[ck]
-        delta_back = look.check_face[cw, ck] + sgn * (_to_track(u_all[n_p:], ch[cw], sh[cw])[:, 1] - u_lat[cw]) - back
+        delta_back = look.check_face[cw, ck] + sgn * (u_back - sc[4, :, 1]) - back
         compliance = getattr(track, "compliance", None)
         R_n = self._residual_rows(line, Xp) if self.residual is not None and n_p else None
         if (compliance is not None or R_n is not None) and n_p + n_c:
@@ -417,14 +443,13 @@ class WheelRailContact:
             Fn = self._normal_law(delta, c.k_hertz, C_H)
 
         # Creepages from the velocity of the wheel point over the rail point (track axes).
-        r_y = arm
-        r_z = z_ct - (self.r0 + z_w[ws_i])
-        wx, wy, wz = w_t[ws_i, 0], w_t[ws_i, 1], w_t[ws_i, 2]
-        dvx = v_t[ws_i, 0] + wy * r_z - wz * r_y - v_rt[:, 0]
-        dvy = v_t[ws_i, 1] - wx * r_z - v_rt[:, 1]
-        dvz = v_t[ws_i, 2] + wx * r_y - v_rt[:, 2]
-        tp = travel[ws_i]
-        Vp = V[ws_i]
+        vx, vy, vz = sp[2, :, 0], sp[2, :, 1], sp[2, :, 2]
+        wx, wy, wz = sp[3, :, 0], sp[3, :, 1], sp[3, :, 2]
+        dvx = vx + wy * r_z - wz * r_y - v_rt[:, 0]
+        dvy = vy - wx * r_z - v_rt[:, 1]
+        dvz = vz + wx * r_y - v_rt[:, 2]
+        tp = np.sign(vx)  # direction of travel
+        Vp = np.abs(vx)
         # contact frame: e_x = travel * t, e_y = n x e_x = travel * (0, n_z, -n_y)
         xi = tp * dvx / Vp
         eta = tp * (dvy * n_z - dvz * n_y) / Vp
@@ -432,9 +457,10 @@ class WheelRailContact:
         Fx = np.zeros(n_p)
         Fy = np.zeros(n_p)
         Mz = np.zeros(n_p)
-        loaded = Fn > 0
-        if loaded.any():
-            L = np.flatnonzero(loaded)
+        L = np.flatnonzero(Fn > 0)
+        if L.size:
+            if L.size == n_p:
+                L = slice(None)  # all points loaded (the usual case): views instead of gathers
             cube = np.cbrt(Fn[L])
             a = P[L, _F["a1"]] * cube
             b = P[L, _F["b1"]] * cube
@@ -447,7 +473,7 @@ class WheelRailContact:
                 # v_rail = v_free - c_e F_y e_y, so eta = eta_free + c_e F_y / V. With Kalker's linear law
                 # F_y = -G a b C22 eta this is solved exactly: eta = eta_free / (1 + G a b C22 c_e / V); in the
                 # saturated range FASTSIM's slope is lower and the scaling an approximation.
-                e_g = _to_global(np.stack([np.zeros(L.size), tp[L] * n_z[L], -tp[L] * n_y[L]], axis=1),
+                e_g = _to_global(np.stack([np.zeros(Fn[L].size), tp[L] * n_z[L], -tp[L] * n_y[L]], axis=1),
                                  chp[L], shp[L])
                 r_e = np.einsum("nim,ni->nm", rows[L], e_g)
                 c_e = np.einsum("nm,nm->n", r_e * c_v, r_e)
@@ -456,42 +482,43 @@ class WheelRailContact:
                 eta[L] = eta_L
             Fx[L], Fy[L], Mz[L], _ = fastsim_kernel(a, b, Fn[L], c.mu, xi[L], eta_L, phi[L], C11, C22, C23,
                                                     c.shear_modulus, c.fastsim_grid)
-        F_t = np.empty((n_p, 3))  # on the wheel, track axes
+        # Forces on the wheel (track axes) and their moments about the wheelset centre, r x F + M_z n, one row
+        # per contact: the tabulated points, then the check-rail contacts.
+        FT = np.empty((n_p + n_c, 6))
+        F_t, T_t = FT[:n_p, :3], FT[:n_p, 3:]
         F_t[:, 0] = tp * Fx
         F_t[:, 1] = Fn * n_y + tp * Fy * n_z
         F_t[:, 2] = Fn * n_z - tp * Fy * n_y
-        T_t = np.empty((n_p, 3))  # moment about the wheelset centre: r x F + M_z n
         T_t[:, 0] = r_y * F_t[:, 2] - r_z * F_t[:, 1]
         T_t[:, 1] = r_z * F_t[:, 0] + Mz * n_y
         T_t[:, 2] = -r_y * F_t[:, 0] + Mz * n_z
 
         # Check rail: normal force from the flange-back deformation (Eq. 29), full sliding friction (Eq. 31).
-        f_c = np.zeros((n_c, 3))
         if n_c:
-            rb_y = sgn * back - y_w[cw]
-            rb_z = FLANGE_BACK_CONTACT_Z - (self.r0 + z_w[cw])
+            f_c, T_c = FT[n_p:, :3], FT[n_p:, 3:]
+            rb_y = sgn * back - sc[0, :, 1]
+            rb_z = FLANGE_BACK_CONTACT_Z - (self.r0 + sc[0, :, 2])
             if delta_back.max() > 0:
                 # longitudinal velocity of the flange-back point over the (nearly still) check rail: v - omega r_b
-                v_slip = v_t[cw, 0] + w_t[cw, 1] * rb_z - w_t[cw, 2] * rb_y
-                _, load = check_rail_force_kernel(delta_back, v_slip, yaw_w[cw], c.check_rail.k_back,
+                v_slip = sc[2, :, 0] + sc[3, :, 1] * rb_z - sc[3, :, 2] * rb_y
+                _, load = check_rail_force_kernel(delta_back, v_slip, sc[4, :, 2], c.check_rail.k_back,
                                                   c.check_rail.mu_back)
                 # Eq. 31 gives the load on the check rail with the rail on the +y side of its face; here the check
                 # rail lies between the flange back and the track centre, so its lateral sense is -sigma.
-                f_c = -load
+                np.negative(load, out=f_c)
                 f_c[:, 1] *= -sgn
-            T_c = np.empty((n_c, 3))
+            else:
+                f_c[:] = 0.0
             T_c[:, 0] = rb_y * f_c[:, 2] - rb_z * f_c[:, 1]
             T_c[:, 1] = rb_z * f_c[:, 0]
             T_c[:, 2] = -rb_y * f_c[:, 0]
+        f_c = FT[n_p:, :3]
 
         # Resultants on the wheelset centres (Eqs. 32-35) and the equal and opposite loads on the rails (36-37).
         owner = np.concatenate([ws_i, cw])
-        S = (owner[None, :] == np.arange(n_ws)[:, None]).astype(float)
-        F_all = np.concatenate([F_t, f_c]) if n_c else F_t
-        T_all = np.concatenate([T_t, T_c]) if n_c else T_t
-        forces = _to_global(S @ F_all, ch, sh)
-        torques = _to_global(S @ T_all, ch, sh)
-        loads = (track.loads(rows_all, -_to_global(F_all, ch[owner], sh[owner])) if track.moves
+        S = (owner == np.arange(n_ws)[:, np.newaxis]).astype(float)
+        forces, torques = _to_global((S @ FT).reshape(n_ws, 2, 3).transpose(1, 0, 2), ch, sh)
+        loads = (track.loads(rows_all, -_to_global(FT[:, :3], ch[owner], sh[owner])) if track.moves
                  else np.zeros(0))
         if keep:
             check_t = np.zeros((n_ws, 2, 3))
