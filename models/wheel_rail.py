@@ -56,20 +56,15 @@ _F = {name: f for f, name in enumerate(POINT_FIELDS)}
 _LINE_KEY = 1.0e4
 
 
-def _to_track(v: np.ndarray, ch: np.ndarray, sh: np.ndarray) -> np.ndarray:
-    """Global vectors (..., n, 3) in the track frames of heading cos ch, sin sh (n,): A_t^T v."""
-    out = np.empty_like(v)
-    out[..., 0] = ch * v[..., 0] + sh * v[..., 1]
-    out[..., 1] = ch * v[..., 1] - sh * v[..., 0]
-    out[..., 2] = v[..., 2]
-    return out
+def _turn(v: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Vectors (..., n, 3) turned about Z by the unit complex numbers c (n,): x + i y becomes (x + i y) c.
 
-
-def _to_global(v: np.ndarray, ch: np.ndarray, sh: np.ndarray) -> np.ndarray:
-    """Track-frame vectors (..., n, 3) to global axes: A_t v."""
-    out = np.empty_like(v)
-    out[..., 0] = ch * v[..., 0] - sh * v[..., 1]
-    out[..., 1] = sh * v[..., 0] + ch * v[..., 1]
+    With c = exp(i psi) of the track heading psi this is A_t v (track to global axes), with its conjugate A_t^T v.
+    One complex product instead of four real ones and two sums: the rotations are a good part of the
+    small-array arithmetic of an evaluation. The last axis of v must be contiguous.
+    """
+    out = np.empty(v.shape)
+    np.multiply(v[..., :2].view(complex)[..., 0], c, out=out[..., :2].view(complex)[..., 0])
     out[..., 2] = v[..., 2]
     return out
 
@@ -329,7 +324,11 @@ class WheelRailContact:
         n_ws = positions.shape[0]
         X = positions[:, 0]
         y_c, heading = self.layout.route_centre(self.route, X)
-        ch, sh = np.cos(heading), np.sin(heading)
+        turn = np.empty(n_ws, dtype=complex)  # exp(i heading): track to global axes
+        ch, sh = turn.real, turn.imag
+        np.cos(heading, out=ch)
+        np.sin(heading, out=sh)
+        turn_t = turn.conj()  # global to track axes
         # Wheelset state in the track frame, (5, n_ws, 3), so that the contact points take theirs in one gather:
         # centre (0, y_w, z_w) from the nominal position, axle direction, velocity, angular velocity, and
         # (roll, rails' mean lateral displacement u_lat, yaw).
@@ -338,7 +337,7 @@ class WheelRailContact:
         kin[0, :, 1] = positions[:, 1] - y_c
         kin[0, :, 2] = positions[:, 2]
         kin[1], kin[2], kin[3], kin[4] = R_w[:, :, 1], velocities, omega, 0.0
-        state = _to_track(kin, ch, sh)
+        state = _turn(kin, turn_t)
         state[0, :, 2] -= self.r0
         axle, v_t, w_t, extra = state[1], state[2], state[3], state[4]
         axle *= np.sign(axle[:, 1:2])  # a wheelset running backwards (trailing move) has its axle to the right
@@ -376,7 +375,7 @@ class WheelRailContact:
         # Rail displacement and velocity (track axes) at the contact points and the check rails' faces, in one
         # track query; rigid rails stay where they are.
         Xp = X[ws_i]
-        chp, shp = ch[ws_i], sh[ws_i]
+        turn_p = turn[ws_i]
         if track.moves:
             pts = self.rail_points(np.concatenate([ws_i, cw]), np.concatenate([k_i, ck]),
                                    np.concatenate([line, line_c]), np.concatenate([Xp, X[cw]]),
@@ -384,12 +383,12 @@ class WheelRailContact:
                                    np.concatenate([P[:, _F["z_contact"]], np.full(n_c, FLANGE_BACK_CONTACT_Z
                                                                                   - CHECK_RAIL_AXIS_Z
                                                                                   - RAIL_AXIS_BELOW_TOP)]),
-                                   np.concatenate([y_c[ws_i], y_c[cw]]), np.concatenate([chp, ch[cw]]))
+                                   np.concatenate([y_c[ws_i], y_c[cw]]), np.concatenate([ch[ws_i], ch[cw]]))
             rows_all = track.point_rows(pts)
             u_all, v_all = track.displacement(rows_all, q, q_t)
             rows, u_r, v_r = rows_all[:n_p], u_all[:n_p], v_all[:n_p]
-            u_rt, v_rt = _to_track(np.stack([u_r, v_r]), chp, shp)
-            u_back = _to_track(u_all[n_p:], ch[cw], sh[cw])[:, 1]
+            u_rt, v_rt = _turn(np.stack([u_r, v_r]), turn_t[ws_i])
+            u_back = _turn(u_all[n_p:], turn_t[cw])[:, 1]
         else:
             u_r = u_rt = v_rt = np.zeros((n_p, 3))
             u_back = np.zeros(n_c)
@@ -419,7 +418,7 @@ class WheelRailContact:
             # compliance (HoldTrack), A_ij = n_i Ψ_i diag(c_u) Ψ_jᵀ n_j, and the residual static flexibility. The
             # check-rail contacts are in it too (their "normal" is the check rail's lateral sense, sigma l): an
             # explicit flange-back spring of 1 GN/m against the check rail's own high modes is unstable.
-            n_g = np.concatenate([_to_global(np.stack([np.zeros(n_p), n_y, n_z], axis=1), chp, shp),
+            n_g = np.concatenate([_turn(np.stack([np.zeros(n_p), n_y, n_z], axis=1), turn_p),
                                   np.stack([-sh[cw] * sgn, ch[cw] * sgn, np.zeros(n_c)], axis=1)])
             A = np.zeros((n_p + n_c, n_p + n_c))
             if compliance is not None:
@@ -436,7 +435,7 @@ class WheelRailContact:
             Fn, delta, delta_back = F_solved[:n_p], d_solved[:n_p], d_solved[n_p:]
             if compliance is not None:
                 u_r = u_r - rows @ (c_u * (r_n.T @ F_solved))
-                v_rt = _to_track(v_r - rows @ (c_v * (r_n.T @ F_solved)), chp, shp)
+                v_rt = _turn(v_r - rows @ (c_v * (r_n.T @ F_solved)), turn_t[ws_i])
             if Rn is not None:
                 u_r = u_r - Rn * Fn[:, None]
         else:
@@ -473,8 +472,7 @@ class WheelRailContact:
                 # v_rail = v_free - c_e F_y e_y, so eta = eta_free + c_e F_y / V. With Kalker's linear law
                 # F_y = -G a b C22 eta this is solved exactly: eta = eta_free / (1 + G a b C22 c_e / V); in the
                 # saturated range FASTSIM's slope is lower and the scaling an approximation.
-                e_g = _to_global(np.stack([np.zeros(Fn[L].size), tp[L] * n_z[L], -tp[L] * n_y[L]], axis=1),
-                                 chp[L], shp[L])
+                e_g = _turn(np.stack([np.zeros(Fn[L].size), tp[L] * n_z[L], -tp[L] * n_y[L]], axis=1), turn_p[L])
                 r_e = np.einsum("nim,ni->nm", rows[L], e_g)
                 c_e = np.einsum("nm,nm->n", r_e * c_v, r_e)
                 eta_L = eta_L / (1.0 + c.shear_modulus * a * b * C22 * c_e / Vp[L])
@@ -517,8 +515,8 @@ class WheelRailContact:
         # Resultants on the wheelset centres (Eqs. 32-35) and the equal and opposite loads on the rails (36-37).
         owner = np.concatenate([ws_i, cw])
         S = (owner == np.arange(n_ws)[:, np.newaxis]).astype(float)
-        forces, torques = _to_global((S @ FT).reshape(n_ws, 2, 3).transpose(1, 0, 2), ch, sh)
-        loads = (track.loads(rows_all, -_to_global(FT[:, :3], ch[owner], sh[owner])) if track.moves
+        forces, torques = _turn((S @ FT).reshape(n_ws, 2, 3).transpose(1, 0, 2), turn)
+        loads = (track.loads(rows_all, -_turn(FT[:, :3], turn[owner])) if track.moves
                  else np.zeros(0))
         if keep:
             check_t = np.zeros((n_ws, 2, 3))
