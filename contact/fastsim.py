@@ -66,8 +66,8 @@ DEFAULT_GRID = (8, 8)
 #: Order in which the inputs are stacked; the first four must be >= 0.
 _INPUT_NAMES = ("a", "b", "normal_force", "mu", "xi", "eta", "phi")
 
-#: Per unit G, the factors that turn the columns (xi C11, (b/a) c C23 phi, eta C22, c C23 phi) of the march
-#: coefficients into rigid slip times a / L_i: a/L1 = (3/8) C11 G, a/L2 = (3/8) C22 G, and (4/pi) C23 G
+#: Per unit G, the factors that turn the march coefficients (xi C11, (b/a) c C23 phi, eta C22, c C23 phi)
+#: into rigid slip times a / L_i: a/L1 = (3/8) C11 G, a/L2 = (3/8) C22 G, and (4/pi) C23 G
 #: phi times c / (a/b) = a b / L3 (x/a-slip of the spin) and times c = a**2 / L3 (y/b-slip), with c = sqrt(a b).
 _SLIP_FACTORS = np.array([0.375, 4.0 / np.pi, 0.375, 4.0 / np.pi])
 
@@ -161,6 +161,15 @@ def _grid(n_x, n_y):
     for array in arrays:
         array.setflags(write=False)
     return _Grid(*arrays, total_area=float(np.sum(area)))
+
+
+@lru_cache(maxsize=32)
+def _slip(n_x, n_y, G):
+    """The grid's step multipliers times the slip factors of shear modulus G [Pa] (:data:`_SLIP_FACTORS`):
+    the steps of all patches from their march coefficients in one product. Cached: a run has one G."""
+    slip = _grid(n_x, n_y).slip * (G * _SLIP_FACTORS)
+    slip.setflags(write=False)
+    return slip
 
 
 def _check_grid(n_grid):
@@ -313,16 +322,15 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, C11, C22, C23, G, n_grid, keep_fac
     n_x, n_y = n_grid
     grid = _grid(n_x, n_y)
     n_patches = a.size
-    # March coefficients [Pa]: rigid slip times a / L_i (see _SLIP_FACTORS), for all patches at once; complex,
-    # since the steps they multiply are (complex matrix products are cheaper than mixed ones).
+    # March coefficients (see _SLIP_FACTORS) of all patches; complex, since the steps they multiply are (complex
+    # matrix products are cheaper than mixed ones).
     ab = a * b
     coefficients = np.empty((4, n_patches), dtype=complex)
     np.multiply(xi, C11, out=coefficients[0])
     np.multiply(eta, C22, out=coefficients[2])
     np.multiply(phi * C23, np.sqrt(ab), out=coefficients[3])
     np.multiply(coefficients[3], b / a, out=coefficients[1])
-    coefficients *= (G * _SLIP_FACTORS)[:, np.newaxis]
-    increment = (grid.slip @ coefficients).reshape(n_x, n_y, n_patches)
+    increment = (_slip(n_x, n_y, G) @ coefficients).reshape(n_x, n_y, n_patches)
     bound = grid.bound_shape * (mu * N / ab)
     bound_floor = bound + _TINY_BOUND
 

@@ -453,10 +453,8 @@ class WheelRailContact:
         xi = tp * dvx / Vp
         eta = tp * (dvy * n_z - dvz * n_y) / Vp
         phi = (wy * n_y + wz * n_z) / Vp
-        Fx = np.zeros(n_p)
-        Fy = np.zeros(n_p)
-        Mz = np.zeros(n_p)
-        L = np.flatnonzero(Fn > 0)
+        Fx, Fy, Mz = np.zeros((3, n_p))
+        L = np.nonzero(Fn > 0)[0]
         if L.size:
             if L.size == n_p:
                 L = slice(None)  # all points loaded (the usual case): views instead of gathers
