@@ -338,13 +338,12 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, C11, C22, C23, G, n_grid, keep_fac
     factor = np.empty(increment.shape, dtype=float)
     magnitude = np.empty((n_y, n_patches), dtype=float)
     previous = np.zeros((n_y, n_patches), dtype=complex)
-    for k in range(n_x):
-        current = traction[k]
-        np.add(previous, increment[k], out=current)
+    for current, step, cell_bound, cell_floor, cell_factor in zip(traction, increment, bound, bound_floor, factor):
+        np.add(previous, step, out=current)
         np.abs(current, out=magnitude)
-        np.maximum(magnitude, bound_floor[k], out=magnitude)
-        np.divide(bound[k], magnitude, out=factor[k])
-        current *= factor[k]
+        np.maximum(magnitude, cell_floor, out=magnitude)
+        np.divide(cell_bound, magnitude, out=cell_factor)
+        current *= cell_factor
         previous = current
 
     sums = grid.weights @ traction.reshape(n_x * n_y, n_patches)

@@ -187,7 +187,7 @@ class RouteContactTables:
                 raise ValueError(f"route tables with {yaw.size} yaw angles need a leading yaw axis of that length, "
                                  f"got solved of shape {self.solved.shape}")
 
-    @property
+    @cached_property
     def n_slots(self) -> int:
         return int(self.present.shape[-1])
 

@@ -50,6 +50,10 @@ RAIL_AXIS_BELOW_TOP = RAIL_60E1_CENTROID_BELOW_TOP  # [m] rail beam axis below t
 #: flange back (whose lowest point is some 28 mm below the tread) meets the upper part of the guiding face.
 FLANGE_BACK_CONTACT_Z = -0.010
 CHECK_RAIL_AXIS_Z = TrackParameters().check_rail_axis_height
+#: Force on the wheel per component of Eq. 31's load on the check rail, per side: Eq. 31 has the check rail on
+#: the +y side of its face; here it lies between the flange back and the track centre, so its lateral sense is
+#: -sigma, and the wheel gets the opposite force.
+_CHECK_RAIL_SENSE = np.array([[-1.0, SIGMA[0], -1.0], [-1.0, SIGMA[1], -1.0]])
 #: Column of each tabulated point field in :attr:`contact.route_tables.PackedLookup.values`.
 _F = {name: f for f, name in enumerate(POINT_FIELDS)}
 #: Shift [m] between the stations of successive rail lines in the joint search (longer than any line).
@@ -85,7 +89,16 @@ class RailLineGeometry:
         self._key = np.concatenate([ln.x + _LINE_KEY * k for k, ln in enumerate(lines)])
         self._y = np.concatenate([ln.y for ln in lines])
         self._model_span = (float(layout.grid_x[0]), float(layout.grid_x[-1]))
-        self._span = (self.first_x - 1e-9, self.last_x + 1e-9)
+        # Line k exists from first_x - 1e-9 to last_x + 1e-9, and every line beyond the FE model: a table over the
+        # intervals between the stations where that changes, so that a query is one search and one gather. Each
+        # edge is a threshold "x >= e" (an inclusive end h becomes the next float above it: x <= h is x < next(h)).
+        enter = np.append(self.first_x - 1e-9, self._model_span[0])  # the lines, then the FE model
+        leave = np.nextafter(np.append(self.last_x + 1e-9, self._model_span[1]), np.inf)
+        self._edges = np.unique(np.concatenate([enter, leave]))
+        # in interval m (edges[m - 1] <= x < edges[m]) the thresholds before index m are passed
+        interval = np.arange(self._edges.size + 1)[:, np.newaxis]
+        inside = ((self._edges.searchsorted(enter) < interval) & ~(self._edges.searchsorted(leave) < interval))
+        self._exists = inside[:, :-1] | ~inside[:, -1:]  # (n_intervals, n_lines)
 
     def exists(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Whether each line exists at its station x [m]; beyond the FE model the plain track always does."""
@@ -94,9 +107,7 @@ class RailLineGeometry:
     def exists_at(self, x: np.ndarray) -> np.ndarray:
         """Whether every line exists at each station x (n,) [m], shape (n, n_lines): a table that all points of a
         wheelset look up."""
-        x = x[:, np.newaxis]
-        return ((x < self._model_span[0]) | (x > self._model_span[1])
-                | ((x >= self._span[0]) & (x <= self._span[1])))
+        return self._exists[self._edges.searchsorted(x, side="right")]
 
     def y(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Plan Y [m] of the lines at stations x [m], clamped to each line's span (outside it a point is unused)."""
@@ -490,25 +501,20 @@ class WheelRailContact:
         T_t[:, 2] = -r_y * F_t[:, 0] + Mz * n_z
 
         # Check rail: normal force from the flange-back deformation (Eq. 29), full sliding friction (Eq. 31).
-        if n_c:
-            f_c, T_c = FT[n_p:, :3], FT[n_p:, 3:]
+        f_c, T_c = FT[n_p:, :3], FT[n_p:, 3:]
+        if n_c and delta_back.max() > 0:
             rb_y = sgn * back - sc[0, :, 1]
             rb_z = FLANGE_BACK_CONTACT_Z - (self.r0 + sc[0, :, 2])
-            if delta_back.max() > 0:
-                # longitudinal velocity of the flange-back point over the (nearly still) check rail: v - omega r_b
-                v_slip = sc[2, :, 0] + sc[3, :, 1] * rb_z - sc[3, :, 2] * rb_y
-                _, load = check_rail_force_kernel(delta_back, v_slip, sc[4, :, 2], c.check_rail.k_back,
-                                                  c.check_rail.mu_back)
-                # Eq. 31 gives the load on the check rail with the rail on the +y side of its face; here the check
-                # rail lies between the flange back and the track centre, so its lateral sense is -sigma.
-                np.negative(load, out=f_c)
-                f_c[:, 1] *= -sgn
-            else:
-                f_c[:] = 0.0
+            # longitudinal velocity of the flange-back point over the (nearly still) check rail: v - omega r_b
+            v_slip = sc[2, :, 0] + sc[3, :, 1] * rb_z - sc[3, :, 2] * rb_y
+            _, load = check_rail_force_kernel(delta_back, v_slip, sc[4, :, 2], c.check_rail.k_back,
+                                              c.check_rail.mu_back)
+            np.multiply(load, _CHECK_RAIL_SENSE[ck], out=f_c)
             T_c[:, 0] = rb_y * f_c[:, 2] - rb_z * f_c[:, 1]
             T_c[:, 1] = rb_z * f_c[:, 0]
             T_c[:, 2] = -rb_y * f_c[:, 0]
-        f_c = FT[n_p:, :3]
+        else:
+            FT[n_p:] = 0.0
 
         # Resultants on the wheelset centres (Eqs. 32-35) and the equal and opposite loads on the rails (36-37).
         owner = np.concatenate([ws_i, cw])
