@@ -266,32 +266,18 @@ class RouteContactTables:
                                   f"risk of derailment")
         n_s = self.n_slots
         n_p = 2 * n_s
-        weight = acc[:, 5:5 + n_p]
+        # The check face varies along the flares: it is interpolated like a point field, over the stations that
+        # have a check rail, and present where they carry at least half of the weight: between two such
+        # stations it is the linear interpolation, at the rail's ends the nearer station's (the stations
+        # bracket them 10 mm either side).
+        face_weight = acc[:, 5:7]
+        check_face = np.where(face_weight >= 0.5, acc[:, 7:9] / np.maximum(face_weight, 0.5), np.nan)
+        weight = acc[:, 9:9 + n_p]
         present = weight >= 0.5
         # (absent points may hold anything: dividing them by the floor 0.5 spares a select)
-        values = acc[:, 5 + n_p:].reshape(n, -1, n_p) / np.maximum(weight, 0.5)[:, None]
-        return PackedLookup(roll=acc[:, 1], z=acc[:, 2], flange_back_y=acc[:, 3:5],
-                            check_face=self._check_face_at(i, t[0]), present=present.reshape(n, 2, n_s),
-                            values=values.reshape(n, -1, 2, n_s))
-
-    def _check_face_at(self, i: np.ndarray, tx: np.ndarray) -> np.ndarray:
-        """Check-face distance (n, 2) [m] between stations i and i + 1 at the weights tx = (1 - t, t) (2, n).
-
-        The check face varies along the flares: interpolate it where both stations have a check rail, and take
-        the nearer station at the rail's ends (bracketed 10 mm either side by the stations).
-        """
-        if self._check_faces is None:  # a route without check rails
-            return np.full((i.size, 2), np.nan)
-        face = self._check_faces[i]  # (n, 2 ends, 2 sides)
-        lerp = tx[0, :, None] * face[:, 0] + tx[1, :, None] * face[:, 1]
-        return np.where(np.isfinite(lerp), lerp, np.where((tx[1] < 0.5)[:, None], face[:, 0], face[:, 1]))
-
-    @cached_property
-    def _check_faces(self) -> np.ndarray | None:
-        """check_face at both ends of each station interval (n_st - 1, 2, 2); None where the route has none."""
-        if not np.isfinite(self.check_face).any():
-            return None
-        return np.stack([self.check_face[:-1], self.check_face[1:]], axis=1)
+        values = acc[:, 9 + n_p:].reshape(n, -1, n_p) / np.maximum(weight, 0.5)[:, None]
+        return PackedLookup(roll=acc[:, 1], z=acc[:, 2], flange_back_y=acc[:, 3:5], check_face=check_face,
+                            present=present.reshape(n, 2, n_s), values=values.reshape(n, -1, 2, n_s))
 
     @cached_property
     def _station_steps(self) -> np.ndarray:
@@ -326,15 +312,18 @@ class RouteContactTables:
         """All look-up data in one array ([n_yaw,] n_st, n_y, K), so that a look-up is four gathers (eight with
         yaw) and one weighted sum.
 
-        Columns: solved, roll, z, flange-back y (2), presence (2 n_slots), then presence x value of each point
-        field (n_fields x 2 n_slots). Absent and unsolved entries hold zeros; presence weights undo that.
+        Columns: solved, roll, z, flange-back y (2), check-rail presence (2 sides) and presence x check face (2),
+        presence (2 n_slots), then presence x value of each point field (n_fields x 2 n_slots). Absent and
+        unsolved entries hold zeros; presence weights undo that.
         """
         grid = self.solved.shape
         p = self.present.reshape(*grid, -1).astype(float)
         ok = self.solved.astype(float)
+        face = np.broadcast_to(self.check_face[:, np.newaxis], grid + (2,))  # per station, the same at every y
         cols = [ok[..., None], np.where(self.solved, self.roll, 0.0)[..., None],
                 np.where(self.solved, self.z, 0.0)[..., None],
-                np.where(self.solved[..., None], self.flange_back_y, 0.0), p]
+                np.where(self.solved[..., None], self.flange_back_y, 0.0),
+                np.isfinite(face).astype(float), np.where(np.isfinite(face), face, 0.0), p]
         for name in self._fields:
             v = getattr(self, name).reshape(*grid, -1)
             cols.append(np.where(p > 0, v, 0.0))
