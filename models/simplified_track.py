@@ -250,6 +250,10 @@ class SimplifiedTrack:
     #: Rail-head points move with their wheel's rail coordinates wherever they lie on the head.
     head_rows = point_rows
 
+    def head_displacement(self, points: RailPoints, q: np.ndarray, q_t: np.ndarray) -> np.ndarray:
+        """Displacement (n, 3) [m] of head points (as ``ModalTrack.head_displacement``)."""
+        return self.displacement(self.head_rows(points), q, q_t)[0]
+
     def displacement(self, rows: np.ndarray, q: np.ndarray, q_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Displacement and velocity (n, 3) [m], [m/s] of the points from the track coordinates q, q_t."""
         return rows @ q, rows @ q_t

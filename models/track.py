@@ -11,7 +11,7 @@ Pure numpy; the Exudyn wiring is in :mod:`models.coupling` and :mod:`models.run`
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -23,8 +23,17 @@ from turnout_fe.modal import ModalModel
 _LINE_KEY = 1.0e4
 
 
-@dataclass(frozen=True)
-class RailPoints:
+def _at_points(rows: np.ndarray, coordinates: np.ndarray) -> np.ndarray:
+    """Ψ q: (n, 3) from rows Ψ (n, 3, M) and coordinates q (M,), as one 2-D product (cheaper than a stacked one)."""
+    return (rows.reshape(-1, rows.shape[-1]) @ coordinates).reshape(rows.shape[:2])
+
+
+def _generalised_loads(rows: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """Ψᵀ f: (M,) from rows Ψ (n, 3, M) and forces f (n, 3), as one 2-D product."""
+    return forces.reshape(-1) @ rows.reshape(-1, rows.shape[-1])
+
+
+class RailPoints(NamedTuple):
     """Rail points under the wheels for one evaluation.
 
     Attributes
@@ -114,11 +123,13 @@ class ModalTrack:
         n_nodes = np.array([xs.size for xs in line_x])
         self._line_n_nodes = n_nodes
         self._line_node_start = np.concatenate([[0], np.cumsum(n_nodes)[:-1]])
-        self._line_element_start = np.concatenate([[0], np.cumsum(n_nodes - 1)[:-1]])
         self._node_x = np.concatenate(line_x)
         self._node_key = np.concatenate([xs + _LINE_KEY * i for i, xs in enumerate(line_x)])
         self._line_first_x = np.array([xs[0] for xs in line_x])
         self._line_last_x = np.array([xs[-1] for xs in line_x])
+        self._line_span = (self._line_first_x - 1e-9, self._line_last_x + 1e-9)  # a point's line must exist there
+        self._line_last_start = self._line_node_start + n_nodes - 2  # each line's node before its last element end
+        self._node_step = np.diff(self._node_x)
         T = np.concatenate(frames)
         Lam = element_transformation(T)  # (n_el, 12, 12): global -> local element dofs
         self._Tt = np.swapaxes(T, 1, 2)  # local -> global vectors
@@ -143,18 +154,18 @@ class ModalTrack:
         k = points.line
         x = points.x
         on_model = (x >= self._model_span[0]) & (x <= self._model_span[1])
-        first, last = self._line_first_x[k], self._line_last_x[k]
-        outside = on_model & ((x < first - 1e-9) | (x > last + 1e-9))
+        outside = on_model & ((x < self._line_span[0][k]) | (x > self._line_span[1][k]))
         if outside.any():
             i = int(np.flatnonzero(outside)[0])
-            raise ValueError(f"rail line {self.line_names[k[i]]!r} spans X = {first[i]:.3f}..{last[i]:.3f} m; "
+            first, last = self._line_first_x[k[i]], self._line_last_x[k[i]]
+            raise ValueError(f"rail line {self.line_names[k[i]]!r} spans X = {first:.3f}..{last:.3f} m; "
                              f"a contact point lies at {x[i]:.3f} m")
-        xc = np.minimum(np.maximum(x, first), last)
-        j = self._node_key.searchsorted(xc + _LINE_KEY * k, side="right") - 1 - self._line_node_start[k]
-        j = np.minimum(np.maximum(j, 0), self._line_n_nodes[k] - 2)
-        g = self._line_node_start[k] + j
-        xi = (xc - self._node_x[g]) / (self._node_x[g + 1] - self._node_x[g])
-        return self._line_element_start[k] + j, xi, on_model
+        xc = np.minimum(np.maximum(x, self._line_first_x[k]), self._line_last_x[k])
+        # node g before the point among all lines' nodes (at most the line's last but one); its element is g - k,
+        # since every line before k has one node more than elements
+        g = np.minimum(self._node_key.searchsorted(xc + _LINE_KEY * k, side="right") - 1, self._line_last_start[k])
+        xi = (xc - self._node_x[g]) / self._node_step[g]
+        return g - k, xi, on_model
 
     def point_rows(self, points: RailPoints) -> np.ndarray:
         """Ψ (n, 3, M): global translations of the rail points per unit modal coordinate."""
@@ -163,7 +174,10 @@ class ModalTrack:
         tr = np.einsum("nk,nkij->nij", powers, self._PQ[e])
         # u_point = u_b + θ_b × r (Eq. 22): the offset is in local axes, the result in global axes
         G = tr[:, :3] - self._Tt[e] @ skew(points.offset) @ tr[:, 3:]  # (n, 3, 12)
-        return (G @ self._shapes[self._dofs[e]]) * on_model[:, None, None]
+        rows = G @ self._shapes.take(self._dofs[e], axis=0)
+        if not on_model.all():
+            rows[~on_model] = 0.0
+        return rows
 
     def head_rows(self, points: RailPoints) -> np.ndarray:
         """Ψ (n, 3, M) of points straight above (or below) the beam axis, interpolated linearly between nodes.
@@ -174,17 +188,32 @@ class ModalTrack:
         cheap form for the rails' mean lateral displacement under a wheelset, needed before the contact points
         are known; contact points themselves use :meth:`point_rows`.
         """
+        table, g, xi, on_model = self._head_nodes(points)
+        w = xi[:, None, None]
+        return ((1.0 - w) * table[g] + w * table[g + 1]) * on_model[:, None, None]
+
+    def head_displacement(self, points: RailPoints, q: np.ndarray, q_t: np.ndarray) -> np.ndarray:
+        """Displacement (n, 3) [m] of head points, ``displacement(head_rows(points), q, q_t)[0]``: the nodes'
+        displacements are interpolated rather than their rows (the same to rounding, at a fraction of the cost
+        with many modes)."""
+        table, g, xi, on_model = self._head_nodes(points)
+        n = g.size
+        u, _ = self.displacement(table.take(np.concatenate([g, g + 1]), axis=0), q, q_t)
+        w = xi[:, None]
+        return ((1.0 - w) * u[:n] + w * u[n:]) * on_model[:, None]
+
+    def _head_nodes(self, points: RailPoints) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Exact rows at the nodes of the points' height (n_nodes_all, 3, M), the node g before each point, its
+        position xi in the element and whether it lies on the FE model (see :meth:`head_rows`)."""
         off = points.offset
         z = float(off[0, 2]) if off.shape[0] else 0.0
-        if np.any(off[:, :2] != 0.0) or np.any(off[:, 2] != z):
+        if (off != (0.0, 0.0, z)).any():
             raise ValueError("head_rows needs offsets (0, 0, z) with one z for all points")
         table = self._node_rows.get(z)
         if table is None:
             table = self._node_rows[z] = self._rows_at_nodes(z)
         e, xi, on_model = self._elements(points)
-        g = e + points.line  # a line has one node more than elements
-        w = xi[:, None, None]
-        return ((1.0 - w) * table[g] + w * table[g + 1]) * on_model[:, None, None]
+        return table, e + points.line, xi, on_model  # a line has one node more than elements
 
     def _rows_at_nodes(self, z: float, chunk: int = 256) -> np.ndarray:
         """Exact rows (n_nodes_all, 3, M) of the points at height z [m] above every node of every line."""
@@ -200,11 +229,11 @@ class ModalTrack:
 
     def displacement(self, rows: np.ndarray, q: np.ndarray, q_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Displacement and velocity (n, 3) [m], [m/s] of the points from modal coordinates q, q_t (M,)."""
-        return rows @ q, rows @ q_t
+        return _at_points(rows, q), _at_points(rows, q_t)
 
     def loads(self, rows: np.ndarray, forces: np.ndarray) -> np.ndarray:
         """Modal loads (M,) of forces (n, 3) [N] acting ON the rail at the points (global axes)."""
-        return np.einsum("nim,ni->m", rows, forces)
+        return _generalised_loads(rows, forces)
 
 
 class HoldTrack(ModalTrack):
@@ -306,7 +335,7 @@ class HoldTrack(ModalTrack):
     def displacement(self, rows: np.ndarray, q: np.ndarray, q_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Displacement and velocity (n, 3) of the points at the stage without the stage's own load (u_free)."""
         _, _, u, v, _, _ = self._stage(self._theta)
-        return rows @ u, rows @ v
+        return _at_points(rows, u), _at_points(rows, v)
 
     def compliance(self) -> tuple[np.ndarray, np.ndarray]:
         """Diagonal modal compliances (M,) of displacement and velocity to the stage's modal load: 2 Re W, 2 Re λW."""
@@ -314,7 +343,7 @@ class HoldTrack(ModalTrack):
 
     def loads(self, rows: np.ndarray, forces: np.ndarray) -> np.ndarray:
         """Accumulate the stage's modal load from forces (n, 3) on the rail; no Exudyn coordinates to load."""
-        g = np.einsum("nim,ni->m", rows, forces)
+        g = _generalised_loads(rows, forces)
         self._g_stage = self._g_stage + g
         if self._theta == 1.0:
             self._g_end = self._g_stage

@@ -287,15 +287,14 @@ class WheelRailContact:
         near = np.where(X - tables.stations[i - 1] < tables.stations[i] - X, i - 1, i)
         x2 = np.repeat(X, 2)
         line = self._running_line(self._nominal_line[near].ravel(), x2)
-        valid = line >= 0
-        valid[valid] = self.lines.exists(line[valid], x2[valid])
+        valid = (line >= 0) & self.lines.exists(line, x2)
         if not valid.any():
             return np.zeros(n_ws)
         offset = np.zeros((int(valid.sum()), 3))
         offset[:, 2] = RAIL_AXIS_BELOW_TOP
         ws = np.repeat(np.arange(n_ws), 2)
         pts = RailPoints(line[valid], x2[valid], offset, ws[valid], (np.arange(2 * n_ws) % 2)[valid])
-        u, _ = self.track.displacement(self.track.head_rows(pts), q, q_t)
+        u = self.track.head_displacement(pts, q, q_t)
         lat = np.zeros(2 * n_ws)
         lat[valid] = ch[ws[valid]] * u[:, 1] - sh[ws[valid]] * u[:, 0]
         return lat.reshape(n_ws, 2).sum(axis=1) / np.maximum(valid.reshape(n_ws, 2).sum(axis=1), 1)
