@@ -107,7 +107,8 @@ class _Grid(NamedTuple):
     patches is one contiguous row, and the (cell, strip) pairs flatten to n_x n_y rows for the matrix products.
     """
 
-    slip: np.ndarray         # (n_x n_y, 4) complex: per unit march coefficient, the step into each cell
+    slip_x: np.ndarray       # (n_x n_y, 2): step p_x into each cell per unit alpha, gamma_x
+    slip_y: np.ndarray       # (n_x n_y, 2): step p_y into each cell per unit beta, gamma_y
     bound_shape: np.ndarray  # (n_x, n_y, 1) cell-mean parabolic pressure, sum(. * area) = 1
     area: np.ndarray         # cell areas / (a b), shape (n_x, n_y)
     weights: np.ndarray      # (3, n_x n_y) complex: area, x/a * area, y/b * area
@@ -136,12 +137,12 @@ def _grid(n_x, n_y):
     for the spin force. Without the cell means, marching point values from
     the leading edge biases the linear-limit forces by O(1/n_x).
 
-    The step into a cell, p_x + i p_y, is linear in the four march
-    coefficients of :func:`fastsim_kernel` (rigid slip rates alpha, gamma_x,
-    beta, gamma_y): real part (gamma_x y - alpha) step, imaginary part
-    -(beta step + gamma_y x_slip step). ``slip`` holds the four multipliers, so
-    that all steps of all patches are one matrix product; ``weights`` turns the
-    tractions into the force and moment sums in another.
+    The step into a cell is linear in the four march coefficients of
+    :func:`fastsim_kernel` (rigid slip rates alpha, gamma_x, beta, gamma_y):
+    p_x = (gamma_x y - alpha) step and p_y = -(beta step + gamma_y x_slip step).
+    ``slip_x`` and ``slip_y`` hold the multipliers, so that all steps of all
+    patches are two matrix products; ``weights`` turns the tractions into the
+    force and moment sums in another.
     """
     y, width = leggauss(n_y)
     half_length = np.sqrt(1.0 - y * y)
@@ -155,9 +156,10 @@ def _grid(n_x, n_y):
     area = np.broadcast_to(width * dx, (n_x, n_y))
     bound_shape = 1.0 - y * y - x_mid * x_mid - dx * dx / 12.0
     bound_shape = bound_shape / np.sum(bound_shape * area)
-    slip = np.stack([-step, y * step, -1j * step, -1j * (x_slip * step)], axis=-1).reshape(-1, 4)
+    slip_x = np.stack([-step, y * step], axis=-1).reshape(-1, 2)
+    slip_y = np.stack([-step, -(x_slip * step)], axis=-1).reshape(-1, 2)
     weights = np.stack([area, x_mid * area, y * area]).reshape(3, -1).astype(complex)
-    arrays = [slip, bound_shape[:, :, np.newaxis], np.ascontiguousarray(area), weights]
+    arrays = [slip_x, slip_y, bound_shape[:, :, np.newaxis], np.ascontiguousarray(area), weights]
     for array in arrays:
         array.setflags(write=False)
     return _Grid(*arrays, total_area=float(np.sum(area)))
@@ -165,10 +167,12 @@ def _grid(n_x, n_y):
 
 @lru_cache(maxsize=32)
 def _slip(n_x, n_y, G):
-    """The grid's step multipliers times the slip factors of shear modulus G [Pa] (:data:`_SLIP_FACTORS`):
-    the steps of all patches from their march coefficients in one product. Cached: a run has one G."""
-    slip = _grid(n_x, n_y).slip * (G * _SLIP_FACTORS)
-    slip.setflags(write=False)
+    """The grid's step multipliers times the slip factors of shear modulus G [Pa] (:data:`_SLIP_FACTORS`), for
+    p_x and p_y: the steps of all patches from their march coefficients. Cached: a run has one G."""
+    grid = _grid(n_x, n_y)
+    slip = (grid.slip_x * (G * _SLIP_FACTORS[:2]), grid.slip_y * (G * _SLIP_FACTORS[2:]))
+    for array in slip:
+        array.setflags(write=False)
     return slip
 
 
@@ -322,15 +326,18 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, C11, C22, C23, G, n_grid, keep_fac
     n_x, n_y = n_grid
     grid = _grid(n_x, n_y)
     n_patches = a.size
-    # March coefficients (see _SLIP_FACTORS) of all patches; complex, since the steps they multiply are (complex
-    # matrix products are cheaper than mixed ones).
+    # March coefficients (see _SLIP_FACTORS) of all patches, and the steps p_x + i p_y into all cells
     ab = a * b
-    coefficients = np.empty((4, n_patches), dtype=complex)
+    coefficients = np.empty((4, n_patches))
     np.multiply(xi, C11, out=coefficients[0])
     np.multiply(eta, C22, out=coefficients[2])
     np.multiply(phi * C23, np.sqrt(ab), out=coefficients[3])
     np.multiply(coefficients[3], b / a, out=coefficients[1])
-    increment = (_slip(n_x, n_y, G) @ coefficients).reshape(n_x, n_y, n_patches)
+    slip_x, slip_y = _slip(n_x, n_y, G)
+    increment = np.empty((n_x * n_y, n_patches), dtype=complex)
+    np.matmul(slip_x, coefficients[:2], out=increment.real)
+    np.matmul(slip_y, coefficients[2:], out=increment.imag)
+    increment = increment.reshape(n_x, n_y, n_patches)
     bound = grid.bound_shape * (mu * N / ab)
     bound_floor = bound + _TINY_BOUND
 
