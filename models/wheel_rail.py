@@ -378,29 +378,34 @@ class WheelRailContact:
         if not inside.all():
             cw, ck, line_c = cw[inside], ck[inside], line_c[inside]
         n_c = cw.size
-        sc = state[:, cw]  # the check-rail candidates' wheelset states
+        # The contacts: the tabulated points, then the flange backs on the check rails. Both share the kinematics
+        # (position from the wheelset centre, slip velocity) and the moment about the centre.
+        owner = np.concatenate([ws_i, cw])
+        s_all = state[:, owner]  # the contacts' wheelset states
+        sp, sc = s_all[:, :n_p], s_all[:, n_p:]
         back = look.flange_back_y[cw, ck]
         sgn = SIGMA[ck]
 
         # Rail displacement and velocity (track axes) at the contact points and the check rails' faces, in one
-        # track query; rigid rails stay where they are.
+        # track query; rigid rails stay where they are. The check rails count as still for the slip of the flange
+        # back (full sliding friction: only its sign matters).
         Xp = X[ws_i]
         turn_p = turn[ws_i]
+        v_rail = np.zeros((n_p + n_c, 3))
         if track.moves:
-            pts = self.rail_points(np.concatenate([ws_i, cw]), np.concatenate([k_i, ck]),
-                                   np.concatenate([line, line_c]), np.concatenate([Xp, X[cw]]),
+            pts = self.rail_points(owner, np.concatenate([k_i, ck]), np.concatenate([line, line_c]), X[owner],
                                    np.concatenate([P[:, _F["y_contact"]], back]),
                                    np.concatenate([P[:, _F["z_contact"]], np.full(n_c, FLANGE_BACK_CONTACT_Z
                                                                                   - CHECK_RAIL_AXIS_Z
                                                                                   - RAIL_AXIS_BELOW_TOP)]),
-                                   np.concatenate([y_c[ws_i], y_c[cw]]), np.concatenate([ch[ws_i], ch[cw]]))
+                                   y_c[owner], ch[owner])
             rows_all = track.point_rows(pts)
             u_all, v_all = track.displacement(rows_all, q, q_t)
             rows, u_r, v_r = rows_all[:n_p], u_all[:n_p], v_all[:n_p]
-            u_rt, v_rt = _turn(np.stack([u_r, v_r]), turn_t[ws_i])
+            u_rt, v_rail[:n_p] = _turn(np.stack([u_r, v_r]), turn_t[ws_i])
             u_back = _turn(u_all[n_p:], turn_t[cw])[:, 1]
         else:
-            u_r = u_rt = v_rt = np.zeros((n_p, 3))
+            u_r = u_rt = np.zeros((n_p, 3))
             u_back = np.zeros(n_c)
 
         # Normal deformation from the nominal gap (contact.route_tables.nominal_gap): rail point motion minus the
@@ -410,11 +415,21 @@ class WheelRailContact:
         sig = SIGMA[k_i]
         y_ct, z_ct = P[:, _F["y_contact"]], P[:, _F["z_contact"]]
         gamma = P[:, _F["contact_angle"]]
-        n_y, n_z = -sig * np.sin(gamma), np.cos(gamma)  # contact normal (track axes, into the wheel); n_x = 0
+        # contact normal (track axes, into the wheel; n_x = 0) of the points, none at the flange backs
+        normal = np.zeros((2, n_p + n_c))
+        n_y, n_z = normal[:, :n_p]
+        np.multiply(-sig, np.sin(gamma), out=n_y)
+        np.cos(gamma, out=n_z)
         y_wp, z_wp, roll_p, u_lat_p = sp[0, :, 1], sp[0, :, 2], sp[4, :, 0], sp[4, :, 1]
+        # every contact from its wheelset centre (track axes; r_x = 0)
+        r_all = np.empty((2, n_p + n_c))
+        r_y, r_z = r_all[:, :n_p]
         side_y = sig * y_ct
-        r_y = side_y - y_wp  # the point from the wheelset centre (track axes; r_x = 0)
-        r_z = z_ct - (self.r0 + z_wp)
+        np.subtract(side_y, y_wp, out=r_y)
+        np.subtract(z_ct, self.r0 + z_wp, out=r_z)
+        if n_c:
+            np.subtract(sgn * back, sc[0, :, 1], out=r_all[0, n_p:])
+            np.subtract(FLANGE_BACK_CONTACT_Z, self.r0 + sc[0, :, 2], out=r_all[1, n_p:])
         lever = (side_y - (y_wp - u_lat_p)) * n_z - r_z * n_y
         delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat_p) * n_y + (u_rt[:, 2] - z_wp) * n_z
                  - roll_p * lever)
@@ -445,25 +460,30 @@ class WheelRailContact:
             Fn, delta, delta_back = F_solved[:n_p], d_solved[:n_p], d_solved[n_p:]
             if compliance is not None:
                 u_r = u_r - rows @ (c_u * (r_n.T @ F_solved))
-                v_rt = _turn(v_r - rows @ (c_v * (r_n.T @ F_solved)), turn_t[ws_i])
+                v_rail[:n_p] = _turn(v_r - rows @ (c_v * (r_n.T @ F_solved)), turn_t[ws_i])
             if Rn is not None:
                 u_r = u_r - Rn * Fn[:, None]
         else:
             Fn = self._normal_law(delta, c.k_hertz, C_H)
 
-        # Creepages from the velocity of the wheel point over the rail point (track axes).
-        vx, vy, vz = sp[2, :, 0], sp[2, :, 1], sp[2, :, 2]
-        wx, wy, wz = sp[3, :, 0], sp[3, :, 1], sp[3, :, 2]
-        dvx = vx + wy * r_z - wz * r_y - v_rt[:, 0]
-        dvy = vy - wx * r_z - v_rt[:, 1]
-        dvz = vz + wx * r_y - v_rt[:, 2]
-        tp = np.sign(vx)  # direction of travel
-        Vp = np.abs(vx)
+        # Creepages from the velocity of the wheel point over the rail point (track axes), for all contacts.
+        vx, vy, vz = s_all[2, :, 0], s_all[2, :, 1], s_all[2, :, 2]
+        wx, wy, wz = s_all[3, :, 0], s_all[3, :, 1], s_all[3, :, 2]
+        r_y_all, r_z_all = r_all
+        slip = np.empty((3, n_p + n_c))
+        np.subtract(vx + wy * r_z_all - wz * r_y_all, v_rail[:, 0], out=slip[0])
+        np.subtract(vy - wx * r_z_all, v_rail[:, 1], out=slip[1])
+        np.subtract(vz + wx * r_y_all, v_rail[:, 2], out=slip[2])
+        dvx, dvy, dvz = slip[:, :n_p]
+        tp = np.sign(vx[:n_p])  # direction of travel
+        Vp = np.abs(vx[:n_p])
         # contact frame: e_x = travel * t, e_y = n x e_x = travel * (0, n_z, -n_y)
         xi = tp * dvx / Vp
         eta = tp * (dvy * n_z - dvz * n_y) / Vp
-        phi = (wy * n_y + wz * n_z) / Vp
-        Fx, Fy, Mz = np.zeros((3, n_p))
+        phi = (wy[:n_p] * n_y + wz[:n_p] * n_z) / Vp
+        Fx, Fy = np.zeros((2, n_p))
+        M_all = np.zeros(n_p + n_c)  # spin moments (none at the flange backs)
+        Mz = M_all[:n_p]
         L = np.nonzero(Fn > 0)[0]
         if L.size:
             if L.size == n_p:
@@ -489,34 +509,26 @@ class WheelRailContact:
             Fx[L], Fy[L], Mz[L], _ = fastsim_kernel(a, b, Fn[L], c.mu, xi[L], eta_L, phi[L], C11, C22, C23,
                                                     c.shear_modulus, c.fastsim_grid)
         # Forces on the wheel (track axes) and their moments about the wheelset centre, r x F + M_z n, one row
-        # per contact: the tabulated points, then the check-rail contacts.
+        # per contact.
         FT = np.empty((n_p + n_c, 6))
-        F_t, T_t = FT[:n_p, :3], FT[:n_p, 3:]
+        F_all, T_all = FT[:, :3], FT[:, 3:]
+        F_t, f_c = F_all[:n_p], F_all[n_p:]
         F_t[:, 0] = tp * Fx
         F_t[:, 1] = Fn * n_y + tp * Fy * n_z
         F_t[:, 2] = Fn * n_z - tp * Fy * n_y
-        T_t[:, 0] = r_y * F_t[:, 2] - r_z * F_t[:, 1]
-        T_t[:, 1] = r_z * F_t[:, 0] + Mz * n_y
-        T_t[:, 2] = -r_y * F_t[:, 0] + Mz * n_z
-
-        # Check rail: normal force from the flange-back deformation (Eq. 29), full sliding friction (Eq. 31).
-        f_c, T_c = FT[n_p:, :3], FT[n_p:, 3:]
+        # Check rail: normal force from the flange-back deformation (Eq. 29), full sliding friction (Eq. 31) along
+        # the slip of the flange back.
         if n_c and delta_back.max() > 0:
-            rb_y = sgn * back - sc[0, :, 1]
-            rb_z = FLANGE_BACK_CONTACT_Z - (self.r0 + sc[0, :, 2])
-            # longitudinal velocity of the flange-back point over the (nearly still) check rail: v - omega r_b
-            v_slip = sc[2, :, 0] + sc[3, :, 1] * rb_z - sc[3, :, 2] * rb_y
-            _, load = check_rail_force_kernel(delta_back, v_slip, sc[4, :, 2], c.check_rail.k_back,
+            _, load = check_rail_force_kernel(delta_back, slip[0, n_p:], sc[4, :, 2], c.check_rail.k_back,
                                               c.check_rail.mu_back)
             np.multiply(load, _CHECK_RAIL_SENSE[ck], out=f_c)
-            T_c[:, 0] = rb_y * f_c[:, 2] - rb_z * f_c[:, 1]
-            T_c[:, 1] = rb_z * f_c[:, 0]
-            T_c[:, 2] = -rb_y * f_c[:, 0]
         else:
-            FT[n_p:] = 0.0
+            f_c[:] = 0.0
+        T_all[:, 0] = r_y_all * F_all[:, 2] - r_z_all * F_all[:, 1]
+        T_all[:, 1] = r_z_all * F_all[:, 0] + M_all * normal[0]
+        T_all[:, 2] = -r_y_all * F_all[:, 0] + M_all * normal[1]
 
         # Resultants on the wheelset centres (Eqs. 32-35) and the equal and opposite loads on the rails (36-37).
-        owner = np.concatenate([ws_i, cw])
         S = (owner == np.arange(n_ws)[:, np.newaxis]).astype(float)
         forces, torques = _turn((S @ FT).reshape(n_ws, 2, 3).transpose(1, 0, 2), turn)
         loads = (track.loads(rows_all, -_turn(FT[:, :3], turn[owner])) if track.moves
