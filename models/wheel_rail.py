@@ -371,7 +371,6 @@ class WheelRailContact:
             ws_i, k_i, s_i, line = ws_i[ok], k_i[ok], s_i[ok], line[ok]
         n_p = ws_i.size
         P = look.values[ws_i, :, k_i, s_i]  # (n_p, n_fields)
-        sp = state[:, ws_i]  # the points' wheelset states
         cw, ck = np.nonzero(np.isfinite(look.check_face) & self._check_sides)
         line_c = self._check_line[ck]
         inside = exists[cw, line_c]
@@ -389,8 +388,6 @@ class WheelRailContact:
         # Rail displacement and velocity (track axes) at the contact points and the check rails' faces, in one
         # track query; rigid rails stay where they are. The check rails count as still for the slip of the flange
         # back (full sliding friction: only its sign matters).
-        Xp = X[ws_i]
-        turn_p = turn[ws_i]
         v_rail = np.zeros((n_p + n_c, 3))
         if track.moves:
             pts = self.rail_points(owner, np.concatenate([k_i, ck]), np.concatenate([line, line_c]), X[owner],
@@ -437,12 +434,13 @@ class WheelRailContact:
         # Flange back against the check rail's guiding face (Eq. 30): the face moves with the check rail.
         delta_back = look.check_face[cw, ck] + sgn * (u_back - sc[4, :, 1]) - back
         compliance = getattr(track, "compliance", None)
-        R_n = self._residual_rows(line, Xp) if self.residual is not None and n_p else None
+        R_n = self._residual_rows(line, X[ws_i]) if self.residual is not None and n_p else None
         if (compliance is not None or R_n is not None) and n_p + n_c:
             # Implicit contact solve: the rail yields along each normal by A F_n, with the track's instantaneous
             # compliance (HoldTrack), A_ij = n_i Ψ_i diag(c_u) Ψ_jᵀ n_j, and the residual static flexibility. The
             # check-rail contacts are in it too (their "normal" is the check rail's lateral sense, sigma l): an
             # explicit flange-back spring of 1 GN/m against the check rail's own high modes is unstable.
+            turn_p = turn[ws_i]
             n_g = np.concatenate([_turn(np.stack([np.zeros(n_p), n_y, n_z], axis=1), turn_p),
                                   np.stack([-sh[cw] * sgn, ch[cw] * sgn, np.zeros(n_c)], axis=1)])
             A = np.zeros((n_p + n_c, n_p + n_c))
