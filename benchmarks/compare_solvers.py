@@ -1,6 +1,7 @@
 """Track solvers compared on the default diverging run: Exudyn-integrated modes against FOH and SOH.
 
-Usage: python benchmarks/compare_solvers.py [--modes 100]  (three full runs, a few minutes on 2 cores)
+Usage: python benchmarks/compare_solvers.py [--modes 100] [--time-step S] [--record-every N]  (three full runs, a
+few minutes on 2 cores at the default step, 2e-4 s)
 
 Prints the wall time and Newton iterations per implicit contact solve of each run, and the RMS difference of every
 wheel's vertical and lateral force from the Exudyn-integrated run, over the whole run and per panel (issue 5: the
@@ -32,11 +33,16 @@ def relative_rms(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--modes", type=int, default=100)
+    parser.add_argument("--time-step", type=float, default=None, help="step of all three runs [s] (default 2e-4)")
+    parser.add_argument("--record-every", type=int, default=None,
+                        help="record every n-th step (default: 5 at 2e-4 s, the same times at other steps)")
     args = parser.parse_args()
+    step = args.time_step if args.time_step is not None else Scenario().step
+    every = args.record_every if args.record_every is not None else max(1, round(5 * Scenario().step / step))
     results = {}
     for solver in SOLVERS:
         t0 = time.perf_counter()
-        results[solver] = run(Scenario(n_modes=args.modes, solver=solver))
+        results[solver] = run(Scenario(n_modes=args.modes, solver=solver, time_step=step, record_every=every))
         stats = json.loads(results[solver].statistics)
         print(f"{solver}: {results[solver].status}, {time.perf_counter() - t0:.0f} s, Newton iterations per solve "
               f"{stats.get('newton_iterations_per_solve', '-')}", flush=True)

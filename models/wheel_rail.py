@@ -33,10 +33,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contact.checkrail import check_rail_force
+from contact.checkrail import check_rail_force_kernel
 from contact.fastsim import fastsim_kernel
-from contact.hertz import normal_force_hertz, normal_force_linear
-from contact.kalker import kalker_coefficients
+from contact.hertz import normal_force_hertz_kernel, normal_force_linear_kernel
+from contact.kalker import kalker_kernel
 from contact.route_tables import POINT_FIELDS, PackedLookup, RouteContactTables
 from models.scenario import ContactParameters
 from models.track import RailPoints
@@ -50,27 +50,26 @@ RAIL_AXIS_BELOW_TOP = RAIL_60E1_CENTROID_BELOW_TOP  # [m] rail beam axis below t
 #: flange back (whose lowest point is some 28 mm below the tread) meets the upper part of the guiding face.
 FLANGE_BACK_CONTACT_Z = -0.010
 CHECK_RAIL_AXIS_Z = TrackParameters().check_rail_axis_height
+#: Force on the wheel per component of Eq. 31's load on the check rail, per side: Eq. 31 has the check rail on
+#: the +y side of its face; here it lies between the flange back and the track centre, so its lateral sense is
+#: -sigma, and the wheel gets the opposite force.
+_CHECK_RAIL_SENSE = np.array([[-1.0, SIGMA[0], -1.0], [-1.0, SIGMA[1], -1.0]])
 #: Column of each tabulated point field in :attr:`contact.route_tables.PackedLookup.values`.
 _F = {name: f for f, name in enumerate(POINT_FIELDS)}
 #: Shift [m] between the stations of successive rail lines in the joint search (longer than any line).
 _LINE_KEY = 1.0e4
 
 
-def _to_track(v: np.ndarray, ch: np.ndarray, sh: np.ndarray) -> np.ndarray:
-    """Global vectors (..., n, 3) in the track frames of heading cos ch, sin sh (n,): A_t^T v."""
-    out = np.empty_like(v)
-    out[..., 0] = ch * v[..., 0] + sh * v[..., 1]
-    out[..., 1] = ch * v[..., 1] - sh * v[..., 0]
+def _turn(v: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Vectors (..., n, 3) turned about Z by the unit complex numbers c (n,): x + i y becomes (x + i y) c.
+
+    With c = exp(i psi) of the track heading psi this is A_t v (track to global axes), with its conjugate A_t^T v.
+    One complex product instead of four real ones and two sums: the rotations are a good part of the
+    small-array arithmetic of an evaluation. The last axis of v must be contiguous.
+    """
+    out = np.empty(v.shape)
+    np.multiply(v[..., :2].view(complex)[..., 0], c, out=out[..., :2].view(complex)[..., 0])
     out[..., 2] = v[..., 2]
-    return out
-
-
-def _to_global(v: np.ndarray, ch: np.ndarray, sh: np.ndarray) -> np.ndarray:
-    """Track-frame vectors (n, 3) to global axes: A_t v."""
-    out = np.empty_like(v)
-    out[:, 0] = ch * v[:, 0] - sh * v[:, 1]
-    out[:, 1] = sh * v[:, 0] + ch * v[:, 1]
-    out[:, 2] = v[:, 2]
     return out
 
 
@@ -90,11 +89,25 @@ class RailLineGeometry:
         self._key = np.concatenate([ln.x + _LINE_KEY * k for k, ln in enumerate(lines)])
         self._y = np.concatenate([ln.y for ln in lines])
         self._model_span = (float(layout.grid_x[0]), float(layout.grid_x[-1]))
+        # Line k exists from first_x - 1e-9 to last_x + 1e-9, and every line beyond the FE model: a table over the
+        # intervals between the stations where that changes, so that a query is one search and one gather. Each
+        # edge is a threshold "x >= e" (an inclusive end h becomes the next float above it: x <= h is x < next(h)).
+        enter = np.append(self.first_x - 1e-9, self._model_span[0])  # the lines, then the FE model
+        leave = np.nextafter(np.append(self.last_x + 1e-9, self._model_span[1]), np.inf)
+        self._edges = np.unique(np.concatenate([enter, leave]))
+        # in interval m (edges[m - 1] <= x < edges[m]) the thresholds before index m are passed
+        interval = np.arange(self._edges.size + 1)[:, np.newaxis]
+        inside = ((self._edges.searchsorted(enter) < interval) & ~(self._edges.searchsorted(leave) < interval))
+        self._exists = inside[:, :-1] | ~inside[:, -1:]  # (n_intervals, n_lines)
 
     def exists(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Whether each line exists at its station x [m]; beyond the FE model the plain track always does."""
-        return ((x < self._model_span[0]) | (x > self._model_span[1])
-                | ((x >= self.first_x[line] - 1e-9) & (x <= self.last_x[line] + 1e-9)))
+        return self.exists_at(x)[np.arange(x.size), line]
+
+    def exists_at(self, x: np.ndarray) -> np.ndarray:
+        """Whether every line exists at each station x (n,) [m], shape (n, n_lines): a table that all points of a
+        wheelset look up."""
+        return self._exists[self._edges.searchsorted(x, side="right")]
 
     def y(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Plan Y [m] of the lines at stations x [m], clamped to each line's span (outside it a point is unused)."""
@@ -175,9 +188,15 @@ class WheelRailContact:
         self._residual_lines = (np.array([n in residual.lines for n in lines]) if residual is not None else None)
         self.normal_iterations = 0
         self.normal_solves = 0
-        self._continuation = None
+        # In front of the split the diverging nose leg's surface is the monoblock nose: the rail line each line
+        # runs on there (itself but for the diverging leg), and the slots' lines on either side of the split.
+        self._x_split = float(layout.x_nose_split)
+        self._line_in_front = np.arange(len(lines))
         if "nose_div" in lines and "nose_main" in lines:
-            self._continuation = (lines.index("nose_div"), lines.index("nose_main"), float(layout.x_nose_split))
+            self._line_in_front[lines.index("nose_div")] = lines.index("nose_main")
+        self._slot_running_line = np.stack([self._slot_line, np.where(self._slot_line >= 0,
+                                                                      self._line_in_front[self._slot_line], -1)])
+        self._check_sides = self._check_line >= 0
         # Nominal rail head of each side at every station: the first rail the centred wheelset (y = 0) touches.
         # The rails' mean lateral displacement is measured there (paper Section 4).
         centred = tables.lookup_packed(tables.stations, np.zeros(tables.stations.size)).present
@@ -187,10 +206,7 @@ class WheelRailContact:
     # ---- route geometry -------------------------------------------------------------------------------------
     def _running_line(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Rail line a point runs on: in front of the split the diverging nose leg's surface is the monoblock nose."""
-        if self._continuation is None:
-            return line
-        div, main, x_split = self._continuation
-        return np.where((line == div) & (x < x_split), main, line)
+        return np.where(x < self._x_split, self._line_in_front[line], line)
 
     def rail_points(self, ws: np.ndarray, side: np.ndarray, line: np.ndarray, x: np.ndarray,
                     y_contact: np.ndarray, z_contact: np.ndarray, y_centre: np.ndarray,
@@ -221,15 +237,12 @@ class WheelRailContact:
 
         A non-finite deformation is an invalid (unstable) state: FloatingPointError.
         """
-        if not np.all(np.isfinite(delta)):
+        if not np.isfinite(delta).all():
             raise FloatingPointError("non-finite normal deformation: the state is invalid (instability)")
         if C_H is None:
-            return normal_force_linear(delta, k)
-        hertz = np.isfinite(C_H)
-        F = np.empty_like(delta)
-        F[hertz] = normal_force_hertz(delta[hertz], C_H[hertz])
-        F[~hertz] = normal_force_linear(delta[~hertz], np.broadcast_to(k, delta.shape)[~hertz])
-        return F
+            return normal_force_linear_kernel(delta, k)
+        # (the Hertz law gives NaN where C_H is, and np.where takes the spring there)
+        return np.where(np.isfinite(C_H), normal_force_hertz_kernel(delta, C_H), normal_force_linear_kernel(delta, k))
 
     def _normal_solve(self, delta_free: np.ndarray, A: np.ndarray, k: np.ndarray | float, C_H: np.ndarray | None,
                       tolerance: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
@@ -277,15 +290,14 @@ class WheelRailContact:
         near = np.where(X - tables.stations[i - 1] < tables.stations[i] - X, i - 1, i)
         x2 = np.repeat(X, 2)
         line = self._running_line(self._nominal_line[near].ravel(), x2)
-        valid = line >= 0
-        valid[valid] = self.lines.exists(line[valid], x2[valid])
+        valid = (line >= 0) & self.lines.exists(line, x2)
         if not valid.any():
             return np.zeros((n_ws, 2))
         offset = np.zeros((int(valid.sum()), 3))
         offset[:, 2] = RAIL_AXIS_BELOW_TOP
         ws = np.repeat(np.arange(n_ws), 2)
         pts = RailPoints(line[valid], x2[valid], offset, ws[valid], (np.arange(2 * n_ws) % 2)[valid])
-        u, _ = self.track.displacement(self.track.head_rows(pts), q, q_t)
+        u = self.track.head_displacement(pts, q, q_t)
         lat = np.zeros(2 * n_ws)
         lat[valid] = ch[ws[valid]] * u[:, 1] - sh[ws[valid]] * u[:, 0]
         lat, valid = lat.reshape(n_ws, 2), valid.reshape(n_ws, 2)
@@ -326,22 +338,28 @@ class WheelRailContact:
         n_ws = positions.shape[0]
         X = positions[:, 0]
         y_c, heading = self.layout.route_centre(self.route, X)
-        ch, sh = np.cos(heading), np.sin(heading)
-        kin = np.empty((4, n_ws, 3))
+        turn = np.empty(n_ws, dtype=complex)  # exp(i heading): track to global axes
+        ch, sh = turn.real, turn.imag
+        np.cos(heading, out=ch)
+        np.sin(heading, out=sh)
+        turn_t = turn.conj()  # global to track axes
+        # Wheelset state in the track frame, (5, n_ws, 3), so that the contact points take theirs in one gather:
+        # centre (0, y_w, z_w) from the nominal position, axle direction, velocity, angular velocity, and
+        # (roll, 0, yaw).
+        kin = np.empty((5, n_ws, 3))
         kin[0, :, 0] = 0.0
         kin[0, :, 1] = positions[:, 1] - y_c
         kin[0, :, 2] = positions[:, 2]
-        kin[1], kin[2], kin[3] = R_w[:, :, 1], velocities, omega
-        rel, axle, v_t, w_t = _to_track(kin, ch, sh)
-        y_w, z_w = rel[:, 1], rel[:, 2] - self.r0
-        axle = axle * np.sign(axle[:, 1:2])  # a wheelset running backwards (trailing move) has its axle to the right
-        roll_w = np.arctan2(axle[:, 2], axle[:, 1])
-        yaw_w = np.arctan2(-axle[:, 0], axle[:, 1])
-        speed = v_t[:, 0]
-        V = np.abs(speed)
-        if V.min() <= 0:
+        kin[1], kin[2], kin[3], kin[4] = R_w[:, :, 1], velocities, omega, 0.0
+        state = _turn(kin, turn_t)
+        state[0, :, 2] -= self.r0
+        axle, v_t, w_t, extra = state[1], state[2], state[3], state[4]
+        axle *= np.sign(axle[:, 1:2])  # a wheelset running backwards (trailing move) has its axle to the right
+        np.arctan2(axle[:, 2], axle[:, 1], out=extra[:, 0])
+        np.arctan2(-axle[:, 0], axle[:, 1], out=extra[:, 2])
+        y_w, z_w, roll_w, yaw_w = state[0, :, 1], state[0, :, 2], extra[:, 0], extra[:, 2]
+        if np.abs(v_t[:, 0]).min() <= 0:
             raise ValueError("a wheelset has no forward speed: creepages are undefined")
-        travel = np.sign(speed)
 
         # Rigid contact geometry at the wheelset's displacement relative to the rails (paper Section 4).
         # Each wheel is looked up at its own displacement relative to its rail, y_w - u_k: where the gauge widens
@@ -351,38 +369,51 @@ class WheelRailContact:
         # points do not depend on the other side's y. Row 2 w + k of the look-up is wheel k of wheelset w.
         u_side = self._rail_lateral_shift(X, ch, sh, q, q_t) if track.moves else np.zeros((n_ws, 2))
         look: PackedLookup = self.tables.lookup_packed(np.repeat(X, 2), (y_w[:, None] - u_side).ravel())
-        own = np.arange(2 * n_ws) % 2
-        present = look.present[np.arange(2 * n_ws), own].reshape(n_ws, 2, -1)
+        present = look.present[np.arange(2 * n_ws), np.arange(2 * n_ws) % 2].reshape(n_ws, 2, -1)
 
-        # Tabulated contact points and check-rail candidates, and their rail points in one track query.
+        # Tabulated contact points and check-rail candidates on rail lines that exist under their wheelset.
+        exists = self.lines.exists_at(X)  # (n_ws, n_lines)
         ws_i, k_i, s_i = np.nonzero(present)
-        Xp = X[ws_i]
-        line = self._running_line(self._slot_line[k_i, s_i], Xp)
-        ok = self.lines.exists(line, Xp)
+        line = self._slot_running_line[(X < self._x_split)[ws_i].astype(int), k_i, s_i]
+        ok = exists[ws_i, line]
         if not ok.all():
             # a slot whose rail line ends between the two stations it is interpolated from
-            ws_i, k_i, s_i, line, Xp = ws_i[ok], k_i[ok], s_i[ok], line[ok], Xp[ok]
+            ws_i, k_i, s_i, line = ws_i[ok], k_i[ok], s_i[ok], line[ok]
         n_p = ws_i.size
         P = look.values[2 * ws_i + k_i, :, k_i, s_i]  # (n_p, n_fields)
-        u_lat = u_side[ws_i, k_i]
-        cw, ck = np.nonzero(np.isfinite(look.check_face[::2]) & (self._check_line >= 0))
+        cw, ck = np.nonzero(np.isfinite(look.check_face[::2]) & self._check_sides)
         line_c = self._check_line[ck]
-        inside = self.lines.exists(line_c, X[cw])
-        cw, ck, line_c = cw[inside], ck[inside], line_c[inside]
+        inside = exists[cw, line_c]
+        if not inside.all():
+            cw, ck, line_c = cw[inside], ck[inside], line_c[inside]
+        n_c = cw.size
+        # The contacts: the tabulated points, then the flange backs on the check rails. Both share the kinematics
+        # (position from the wheelset centre, slip velocity) and the moment about the centre.
+        owner = np.concatenate([ws_i, cw])
+        s_all = state[:, owner]  # the contacts' wheelset states
+        sp, sc = s_all[:, :n_p], s_all[:, n_p:]
         back = look.flange_back_y[2 * cw + ck, ck]
-        pts = self.rail_points(np.concatenate([ws_i, cw]), np.concatenate([k_i, ck]),
-                               np.concatenate([line, line_c]), np.concatenate([Xp, X[cw]]),
-                               np.concatenate([P[:, _F["y_contact"]], back]),
-                               np.concatenate([P[:, _F["z_contact"]], np.full(cw.size, FLANGE_BACK_CONTACT_Z
-                                                                              - CHECK_RAIL_AXIS_Z
-                                                                              - RAIL_AXIS_BELOW_TOP)]),
-                               np.concatenate([y_c[ws_i], y_c[cw]]), np.concatenate([ch[ws_i], ch[cw]]))
-        rows_all = track.point_rows(pts)
-        u_all, v_all = track.displacement(rows_all, q, q_t)
-        rows, u_r, v_r = rows_all[:n_p], u_all[:n_p], v_all[:n_p]
-        chp, shp = ch[ws_i], sh[ws_i]
-        u_rt = _to_track(u_r, chp, shp)
-        v_rt = _to_track(v_r, chp, shp)
+        sgn = SIGMA[ck]
+
+        # Rail displacement and velocity (track axes) at the contact points and the check rails' faces, in one
+        # track query; rigid rails stay where they are. The check rails count as still for the slip of the flange
+        # back (full sliding friction: only its sign matters).
+        v_rail = np.zeros((n_p + n_c, 3))
+        if track.moves:
+            pts = self.rail_points(owner, np.concatenate([k_i, ck]), np.concatenate([line, line_c]), X[owner],
+                                   np.concatenate([P[:, _F["y_contact"]], back]),
+                                   np.concatenate([P[:, _F["z_contact"]], np.full(n_c, FLANGE_BACK_CONTACT_Z
+                                                                                  - CHECK_RAIL_AXIS_Z
+                                                                                  - RAIL_AXIS_BELOW_TOP)]),
+                                   y_c[owner], ch[owner])
+            rows_all = track.point_rows(pts)
+            u_all, v_all = track.displacement(rows_all, q, q_t)
+            rows, u_r, v_r = rows_all[:n_p], u_all[:n_p], v_all[:n_p]
+            u_rt, v_rail[:n_p] = _turn(np.stack([u_r, v_r]), turn_t[ws_i])
+            u_back = _turn(u_all[n_p:], turn_t[cw])[:, 1]
+        else:
+            u_r = u_rt = np.zeros((n_p, 3))
+            u_back = np.zeros(n_c)
 
         # Normal deformation from the nominal gap (contact.route_tables.nominal_gap): rail point motion minus the
         # rigid motion of the wheel point from the nominal wheelset state (height, and roll about the axle, which
@@ -391,25 +422,36 @@ class WheelRailContact:
         sig = SIGMA[k_i]
         y_ct, z_ct = P[:, _F["y_contact"]], P[:, _F["z_contact"]]
         gamma = P[:, _F["contact_angle"]]
-        n_y, n_z = -sig * np.sin(gamma), np.cos(gamma)  # contact normal (track axes, into the wheel); n_x = 0
-        arm = sig * y_ct - y_w[ws_i]
-        lever = (sig * y_ct - (y_w[ws_i] - u_lat)) * n_z - (z_ct - (self.r0 + z_w[ws_i])) * n_y
-        delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat) * n_y + (u_rt[:, 2] - z_w[ws_i]) * n_z
-                 - roll_w[ws_i] * lever)
+        # contact normal (track axes, into the wheel; n_x = 0) of the points, none at the flange backs
+        normal = np.zeros((2, n_p + n_c))
+        n_y, n_z = normal[:, :n_p]
+        np.multiply(-sig, np.sin(gamma), out=n_y)
+        np.cos(gamma, out=n_z)
+        y_wp, z_wp, roll_p, u_lat_p = sp[0, :, 1], sp[0, :, 2], sp[4, :, 0], u_side[ws_i, k_i]
+        # every contact from its wheelset centre (track axes; r_x = 0)
+        r_all = np.empty((2, n_p + n_c))
+        r_y, r_z = r_all[:, :n_p]
+        side_y = sig * y_ct
+        np.subtract(side_y, y_wp, out=r_y)
+        np.subtract(z_ct, self.r0 + z_wp, out=r_z)
+        if n_c:
+            np.subtract(sgn * back, sc[0, :, 1], out=r_all[0, n_p:])
+            np.subtract(FLANGE_BACK_CONTACT_Z, self.r0 + sc[0, :, 2], out=r_all[1, n_p:])
+        lever = (side_y - (y_wp - u_lat_p)) * n_z - r_z * n_y
+        delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat_p) * n_y + (u_rt[:, 2] - z_wp) * n_z
+                 - roll_p * lever)
         C_H = P[:, _F["C_H"]] if c.normal_law == "hertz" else None
         # Flange back against the check rail's guiding face (Eq. 30): the face moves with the check rail.
-        n_c = cw.size
-        sgn = SIGMA[ck]
-        u_check = _to_track(u_all[n_p:], ch[cw], sh[cw])[:, 1]
-        delta_back = look.check_face[2 * cw, ck] + sgn * (u_check - u_side[cw, ck]) - back
+        delta_back = look.check_face[2 * cw, ck] + sgn * (u_back - u_side[cw, ck]) - back
         compliance = getattr(track, "compliance", None)
-        R_n = self._residual_rows(line, Xp) if self.residual is not None and n_p else None
+        R_n = self._residual_rows(line, X[ws_i]) if self.residual is not None and n_p else None
         if (compliance is not None or R_n is not None) and n_p + n_c:
             # Implicit contact solve: the rail yields along each normal by A F_n, with the track's instantaneous
             # compliance (HoldTrack), A_ij = n_i Ψ_i diag(c_u) Ψ_jᵀ n_j, and the residual static flexibility. The
             # check-rail contacts are in it too (their "normal" is the check rail's lateral sense, sigma l): an
             # explicit flange-back spring of 1 GN/m against the check rail's own high modes is unstable.
-            n_g = np.concatenate([_to_global(np.stack([np.zeros(n_p), n_y, n_z], axis=1), chp, shp),
+            turn_p = turn[ws_i]
+            n_g = np.concatenate([_turn(np.stack([np.zeros(n_p), n_y, n_z], axis=1), turn_p),
                                   np.stack([-sh[cw] * sgn, ch[cw] * sgn, np.zeros(n_c)], axis=1)])
             A = np.zeros((n_p + n_c, n_p + n_c))
             if compliance is not None:
@@ -426,43 +468,47 @@ class WheelRailContact:
             Fn, delta, delta_back = F_solved[:n_p], d_solved[:n_p], d_solved[n_p:]
             if compliance is not None:
                 u_r = u_r - rows @ (c_u * (r_n.T @ F_solved))
-                v_rt = _to_track(v_r - rows @ (c_v * (r_n.T @ F_solved)), chp, shp)
+                v_rail[:n_p] = _turn(v_r - rows @ (c_v * (r_n.T @ F_solved)), turn_t[ws_i])
             if Rn is not None:
                 u_r = u_r - Rn * Fn[:, None]
         else:
             Fn = self._normal_law(delta, c.k_hertz, C_H)
 
-        # Creepages from the velocity of the wheel point over the rail point (track axes).
-        r_y = arm
-        r_z = z_ct - (self.r0 + z_w[ws_i])
-        wx, wy, wz = w_t[ws_i, 0], w_t[ws_i, 1], w_t[ws_i, 2]
-        dvx = v_t[ws_i, 0] + wy * r_z - wz * r_y - v_rt[:, 0]
-        dvy = v_t[ws_i, 1] - wx * r_z - v_rt[:, 1]
-        dvz = v_t[ws_i, 2] + wx * r_y - v_rt[:, 2]
-        tp = travel[ws_i]
-        Vp = V[ws_i]
+        # Creepages from the velocity of the wheel point over the rail point (track axes), for all contacts.
+        vx, vy, vz = s_all[2, :, 0], s_all[2, :, 1], s_all[2, :, 2]
+        wx, wy, wz = s_all[3, :, 0], s_all[3, :, 1], s_all[3, :, 2]
+        r_y_all, r_z_all = r_all
+        slip = np.empty((3, n_p + n_c))
+        np.subtract(vx + wy * r_z_all - wz * r_y_all, v_rail[:, 0], out=slip[0])
+        np.subtract(vy - wx * r_z_all, v_rail[:, 1], out=slip[1])
+        np.subtract(vz + wx * r_y_all, v_rail[:, 2], out=slip[2])
+        dvx, dvy, dvz = slip[:, :n_p]
+        tp = np.sign(vx[:n_p])  # direction of travel
+        Vp = np.abs(vx[:n_p])
         # contact frame: e_x = travel * t, e_y = n x e_x = travel * (0, n_z, -n_y)
         xi = tp * dvx / Vp
         eta = tp * (dvy * n_z - dvz * n_y) / Vp
-        phi = (wy * n_y + wz * n_z) / Vp
-        Fx = np.zeros(n_p)
-        Fy = np.zeros(n_p)
-        Mz = np.zeros(n_p)
-        loaded = Fn > 0
-        if loaded.any():
-            L = np.flatnonzero(loaded)
+        phi = (wy[:n_p] * n_y + wz[:n_p] * n_z) / Vp
+        Fx, Fy = np.zeros((2, n_p))
+        M_all = np.zeros(n_p + n_c)  # spin moments (none at the flange backs)
+        Mz = M_all[:n_p]
+        L = np.nonzero(Fn > 0)[0]
+        if L.size:
+            if L.size == n_p:
+                L = slice(None)  # all points loaded (the usual case): views instead of gathers
             cube = np.cbrt(Fn[L])
             a = P[L, _F["a1"]] * cube
             b = P[L, _F["b1"]] * cube
-            C11, C22, C23, _ = kalker_coefficients(a / b, c.poisson_ratio)
+            # a/b lies in Kalker's table by construction: the tables' a1/b1 do (CURVATURE_RATIO_LIMIT), and so does
+            # any interpolation of them (a weighted mean of a1 over one of b1 lies between the corner ratios)
+            C11, C22, C23, _ = kalker_kernel(a / b, c.poisson_ratio)
             eta_L = eta[L]
             if compliance is not None:
                 # The rail point also yields in velocity to the stage's own lateral creep force (HoldTrack):
                 # v_rail = v_free - c_e F_y e_y, so eta = eta_free + c_e F_y / V. With Kalker's linear law
                 # F_y = -G a b C22 eta this is solved exactly: eta = eta_free / (1 + G a b C22 c_e / V); in the
                 # saturated range FASTSIM's slope is lower and the scaling an approximation.
-                e_g = _to_global(np.stack([np.zeros(L.size), tp[L] * n_z[L], -tp[L] * n_y[L]], axis=1),
-                                 chp[L], shp[L])
+                e_g = _turn(np.stack([np.zeros(Fn[L].size), tp[L] * n_z[L], -tp[L] * n_y[L]], axis=1), turn_p[L])
                 r_e = np.einsum("nim,ni->nm", rows[L], e_g)
                 c_e = np.einsum("nm,nm->n", r_e * c_v, r_e)
                 eta_L = eta_L / (1.0 + c.shear_modulus * a * b * C22 * c_e / Vp[L])
@@ -470,41 +516,30 @@ class WheelRailContact:
                 eta[L] = eta_L
             Fx[L], Fy[L], Mz[L], _ = fastsim_kernel(a, b, Fn[L], c.mu, xi[L], eta_L, phi[L], C11, C22, C23,
                                                     c.shear_modulus, c.fastsim_grid)
-        F_t = np.empty((n_p, 3))  # on the wheel, track axes
+        # Forces on the wheel (track axes) and their moments about the wheelset centre, r x F + M_z n, one row
+        # per contact.
+        FT = np.empty((n_p + n_c, 6))
+        F_all, T_all = FT[:, :3], FT[:, 3:]
+        F_t, f_c = F_all[:n_p], F_all[n_p:]
         F_t[:, 0] = tp * Fx
         F_t[:, 1] = Fn * n_y + tp * Fy * n_z
         F_t[:, 2] = Fn * n_z - tp * Fy * n_y
-        T_t = np.empty((n_p, 3))  # moment about the wheelset centre: r x F + M_z n
-        T_t[:, 0] = r_y * F_t[:, 2] - r_z * F_t[:, 1]
-        T_t[:, 1] = r_z * F_t[:, 0] + Mz * n_y
-        T_t[:, 2] = -r_y * F_t[:, 0] + Mz * n_z
-
-        # Check rail: normal force from the flange-back deformation (Eq. 29), full sliding friction (Eq. 31).
-        f_c = np.zeros((n_c, 3))
-        if n_c:
-            rb_y = sgn * back - y_w[cw]
-            rb_z = FLANGE_BACK_CONTACT_Z - (self.r0 + z_w[cw])
-            if delta_back.max() > 0:
-                # longitudinal velocity of the flange-back point over the (nearly still) check rail: v - omega r_b
-                v_slip = v_t[cw, 0] + w_t[cw, 1] * rb_z - w_t[cw, 2] * rb_y
-                res = check_rail_force(delta_back, v_slip, yaw_w[cw], k_back=c.check_rail.k_back,
-                                       mu_back=c.check_rail.mu_back)
-                # Eq. 31 gives the load on the check rail with the rail on the +y side of its face; here the check
-                # rail lies between the flange back and the track centre, so its lateral sense is -sigma.
-                f_c = -res.force * np.stack([np.ones(n_c), -sgn, np.ones(n_c)], axis=1)
-            T_c = np.empty((n_c, 3))
-            T_c[:, 0] = rb_y * f_c[:, 2] - rb_z * f_c[:, 1]
-            T_c[:, 1] = rb_z * f_c[:, 0]
-            T_c[:, 2] = -rb_y * f_c[:, 0]
+        # Check rail: normal force from the flange-back deformation (Eq. 29), full sliding friction (Eq. 31) along
+        # the slip of the flange back.
+        if n_c and delta_back.max() > 0:
+            _, load = check_rail_force_kernel(delta_back, slip[0, n_p:], sc[4, :, 2], c.check_rail.k_back,
+                                              c.check_rail.mu_back)
+            np.multiply(load, _CHECK_RAIL_SENSE[ck], out=f_c)
+        else:
+            f_c[:] = 0.0
+        T_all[:, 0] = r_y_all * F_all[:, 2] - r_z_all * F_all[:, 1]
+        T_all[:, 1] = r_z_all * F_all[:, 0] + M_all * normal[0]
+        T_all[:, 2] = -r_y_all * F_all[:, 0] + M_all * normal[1]
 
         # Resultants on the wheelset centres (Eqs. 32-35) and the equal and opposite loads on the rails (36-37).
-        owner = np.concatenate([ws_i, cw])
-        S = (owner[None, :] == np.arange(n_ws)[:, None]).astype(float)
-        F_all = np.concatenate([F_t, f_c]) if n_c else F_t
-        T_all = np.concatenate([T_t, T_c]) if n_c else T_t
-        forces = _to_global(S @ F_all, ch, sh)
-        torques = _to_global(S @ T_all, ch, sh)
-        loads = (track.loads(rows_all, -_to_global(F_all, ch[owner], sh[owner])) if track.moves
+        S = (owner == np.arange(n_ws)[:, np.newaxis]).astype(float)
+        forces, torques = _turn((S @ FT).reshape(n_ws, 2, 3).transpose(1, 0, 2), turn)
+        loads = (track.loads(rows_all, -_turn(FT[:, :3], turn[owner])) if track.moves
                  else np.zeros(0))
         if keep:
             check_t = np.zeros((n_ws, 2, 3))
