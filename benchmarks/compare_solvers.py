@@ -45,7 +45,8 @@ def main() -> None:
         results[solver] = run(Scenario(n_modes=args.modes, solver=solver, time_step=step, record_every=every))
         stats = json.loads(results[solver].statistics)
         print(f"{solver}: {results[solver].status}, {time.perf_counter() - t0:.0f} s, Newton iterations per solve "
-              f"{stats.get('newton_iterations_per_solve', '-')}", flush=True)
+              f"{stats.get('newton_iterations_per_solve', '-')}, FASTSIM calls per creep solve "
+              f"{stats.get('fastsim_iterations_per_creep_solve', '-')}", flush=True)
     ref = results["exudyn"]
     n = min(r.time.size for r in results.values())
     x = ref.position[:n, 0]

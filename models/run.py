@@ -439,6 +439,9 @@ def run(scenario: Scenario | None = None, *, progress: bool = False) -> Simulati
     if contact.normal_solves:
         statistics["implicit_contact_solves"] = contact.normal_solves
         statistics["newton_iterations_per_solve"] = contact.normal_iterations / contact.normal_solves
+    if contact.creep_solves:
+        statistics["creep_solves"] = contact.creep_solves
+        statistics["fastsim_iterations_per_creep_solve"] = contact.creep_iterations / contact.creep_solves
     return SimulationResult(
         **arrays,
         statistics=json.dumps(statistics),

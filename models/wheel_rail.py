@@ -58,6 +58,10 @@ _CHECK_RAIL_SENSE = np.array([[-1.0, SIGMA[0], -1.0], [-1.0, SIGMA[1], -1.0]])
 _F = {name: f for f, name in enumerate(POINT_FIELDS)}
 #: Shift [m] between the stations of successive rail lines in the joint search (longer than any line).
 _LINE_KEY = 1.0e4
+#: Creep forces against a hold track's velocity compliance (:meth:`WheelRailContact._creep_with_rail_yield`):
+#: tolerance on the change of each creep force between iterations [N], and the most FASTSIM calls per solve.
+CREEP_TOLERANCE = 1.0
+CREEP_MAX_ITERATIONS = 8
 
 
 def _turn(v: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -188,6 +192,8 @@ class WheelRailContact:
         self._residual_lines = (np.array([n in residual.lines for n in lines]) if residual is not None else None)
         self.normal_iterations = 0
         self.normal_solves = 0
+        self.creep_iterations = 0
+        self.creep_solves = 0
         # In front of the split the diverging nose leg's surface is the monoblock nose: the rail line each line
         # runs on there (itself but for the diverging leg), and the slots' lines on either side of the split.
         self._x_split = float(layout.x_nose_split)
@@ -267,6 +273,51 @@ class WheelRailContact:
         self.normal_iterations += iteration
         self.normal_solves += 1
         return F, delta_free - A @ F
+
+    def _creep_with_rail_yield(self, rows, turn_p, tp, n_y, n_z, V, xi, eta, phi, a, b, N, C11, C22, C23, c_v):
+        """FASTSIM forces (F_x, F_y, M_z) and creepages (xi, eta) of the loaded points once the rail has yielded in
+        velocity to their creep forces (hold track), to :data:`CREEP_TOLERANCE`.
+
+        Within a hold-track stage the rail points' velocities respond to the stage's own loads: along the contact
+        planes v_rail = v_free - C f, f = (F_x, F_y) of all points stacked, C_ij = E_i Ψ_i diag(c_v) Ψ_jᵀ E_jᵀ
+        with E_i the rows e_x, e_y of point i, so the creepages s = (xi, eta) solve s = s_free + C f(s) / V with f
+        from FASTSIM. With Kalker's linear law f = -K s - (0, k23 phi), K = G c^2 diag(C11, C22) and
+        k23 = G c^3 C23 per point (c^2 = a b), the solution is exact in one step,
+        (I + K C / V) f = -(K s_free + (0, k23 phi)); FASTSIM's slope is lower in partial slip, so that step
+        starts chord iterations s <- s - (I + C K / V)^-1 (s - s_free - C f(s) / V), each one FASTSIM call, until
+        the forces change by at most the tolerance. The coupling is strong: with 500 modes at h = 2e-4 s the loop
+        gain of a point on itself is about 7, and the points of one wheel on one rail (tread and flange,
+        centimetres apart) are coupled nearly as strongly. Scaling eta for each point alone, spin part left out,
+        gave a spurious force pair of +-2.7 kN on tangent track and a swing of the curving wheelset's lateral
+        force between the RK4 stages of 10 to 19 kN (with this solve: none in the linear range).
+        """
+        c = self.contact
+        n = V.size
+        zero = np.zeros(n)
+        e_x = _turn(np.stack([tp, zero, zero], axis=1), turn_p)
+        e_y = _turn(np.stack([zero, tp * n_z, -tp * n_y], axis=1), turn_p)
+        r = np.concatenate([np.einsum("nim,ni->nm", rows, e_x), np.einsum("nim,ni->nm", rows, e_y)])  # (2n, M)
+        shear = c.shear_modulus * a * b
+        K = np.concatenate([shear * C11, shear * C22])
+        V2 = np.concatenate([V, V])
+        C = (r * c_v) @ r.T / V2[:, None]  # creepage per unit creep force [1/N]
+        s_free = np.concatenate([xi, eta])
+        rhs = K * s_free + np.concatenate([zero, shear * np.sqrt(a * b) * C23 * phi])
+        f = -np.linalg.solve(np.eye(2 * n) + K[:, None] * C, rhs)
+        s = s_free + C @ f
+        chord = np.linalg.inv(np.eye(2 * n) + C * K[None, :])
+        for iteration in range(1, CREEP_MAX_ITERATIONS + 1):
+            Fx, Fy, Mz, _ = fastsim_kernel(a, b, N, c.mu, s[:n], s[n:], phi, C11, C22, C23, c.shear_modulus,
+                                           c.fastsim_grid)
+            f_new = np.concatenate([Fx, Fy])
+            change = np.max(np.abs(f_new - f))
+            f = f_new
+            if change <= CREEP_TOLERANCE:
+                break
+            s = s - chord @ (s - s_free - C @ f)
+        self.creep_iterations += iteration
+        self.creep_solves += 1
+        return Fx, Fy, Mz, s[:n], s[n:]
 
     def __call__(self, t, positions, rotations, velocities, angular_velocities, modal_q, modal_q_t):
         from models.coupling import rotation_matrices
@@ -502,20 +553,15 @@ class WheelRailContact:
             # a/b lies in Kalker's table by construction: the tables' a1/b1 do (CURVATURE_RATIO_LIMIT), and so does
             # any interpolation of them (a weighted mean of a1 over one of b1 lies between the corner ratios)
             C11, C22, C23, _ = kalker_kernel(a / b, c.poisson_ratio)
-            eta_L = eta[L]
             if compliance is not None:
-                # The rail point also yields in velocity to the stage's own lateral creep force (HoldTrack):
-                # v_rail = v_free - c_e F_y e_y, so eta = eta_free + c_e F_y / V. With Kalker's linear law
-                # F_y = -G a b C22 eta this is solved exactly: eta = eta_free / (1 + G a b C22 c_e / V); in the
-                # saturated range FASTSIM's slope is lower and the scaling an approximation.
-                e_g = _turn(np.stack([np.zeros(Fn[L].size), tp[L] * n_z[L], -tp[L] * n_y[L]], axis=1), turn_p[L])
-                r_e = np.einsum("nim,ni->nm", rows[L], e_g)
-                c_e = np.einsum("nm,nm->n", r_e * c_v, r_e)
-                eta_L = eta_L / (1.0 + c.shear_modulus * a * b * C22 * c_e / Vp[L])
-                eta = eta.copy()
-                eta[L] = eta_L
-            Fx[L], Fy[L], Mz[L], _ = fastsim_kernel(a, b, Fn[L], c.mu, xi[L], eta_L, phi[L], C11, C22, C23,
-                                                    c.shear_modulus, c.fastsim_grid)
+                Fx[L], Fy[L], Mz[L], xi_L, eta_L = self._creep_with_rail_yield(
+                    rows[L], turn_p[L], tp[L], n_y[L], n_z[L], Vp[L], xi[L], eta[L], phi[L], a, b, Fn[L], C11, C22,
+                    C23, c_v)
+                xi, eta = xi.copy(), eta.copy()
+                xi[L], eta[L] = xi_L, eta_L
+            else:
+                Fx[L], Fy[L], Mz[L], _ = fastsim_kernel(a, b, Fn[L], c.mu, xi[L], eta[L], phi[L], C11, C22, C23,
+                                                        c.shear_modulus, c.fastsim_grid)
         # Forces on the wheel (track axes) and their moments about the wheelset centre, r x F + M_z n, one row
         # per contact.
         FT = np.empty((n_p + n_c, 6))
