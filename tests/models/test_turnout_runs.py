@@ -59,7 +59,8 @@ def test_default_run_with_10_modes_shows_both_transfers():
 
 @pytest.mark.slow
 def test_default_run_with_500_modes_shows_both_transfers():
-    result = run(Scenario(n_modes=500))
+    """FOH: the Exudyn-integrated modes need a smaller step than 2e-4 s with 500 modes (README, solvers)."""
+    result = run(Scenario(n_modes=500, solver="foh"))
     assert result.complete, result.message
     _check_transfers(result)
 
