@@ -282,10 +282,9 @@ class WheelRailContact:
         planes v_rail = v_free - C f, f = (F_x, F_y) of all points stacked, C_ij = E_i Ψ_i diag(c_v) Ψ_jᵀ E_jᵀ
         with E_i the rows e_x, e_y of point i, so the creepages s = (xi, eta) solve s = s_free + C f(s) / V with f
         from FASTSIM. With Kalker's linear law f = -K s - (0, k23 phi), K = G c^2 diag(C11, C22) and
-        k23 = G c^3 C23 per point (c^2 = a b), the solution is exact in one step,
-        (I + K C / V) f = -(K s_free + (0, k23 phi)); FASTSIM's slope is lower in partial slip, so that step
-        starts chord iterations s <- s - (I + C K / V)^-1 (s - s_free - C f(s) / V), each one FASTSIM call, until
-        the forces change by at most the tolerance. The coupling is strong: with 500 modes at h = 2e-4 s the loop
+        k23 = G c^3 C23 per point (c^2 = a b), the solution is exact in one chord step
+        s <- s - (I + C K / V)^-1 (s - s_free - C f(s) / V) from s_free; FASTSIM's slope is lower in partial slip,
+        so the chord steps go on, each one FASTSIM call, until the forces change by at most the tolerance. The coupling is strong: with 500 modes at h = 2e-4 s the loop
         gain of a point on itself is about 7, and the points of one wheel on one rail (tread and flange,
         centimetres apart) are coupled nearly as strongly. Scaling eta for each point alone, spin part left out,
         gave a spurious force pair of +-2.7 kN on tangent track and a swing of the curving wheelset's lateral
@@ -302,10 +301,11 @@ class WheelRailContact:
         V2 = np.concatenate([V, V])
         C = (r * c_v) @ r.T / V2[:, None]  # creepage per unit creep force [1/N]
         s_free = np.concatenate([xi, eta])
-        rhs = K * s_free + np.concatenate([zero, shear * np.sqrt(a * b) * C23 * phi])
-        f = -np.linalg.solve(np.eye(2 * n) + K[:, None] * C, rhs)
-        s = s_free + C @ f
+        spin = np.concatenate([zero, shear * np.sqrt(a * b) * C23 * phi])
         chord = np.linalg.inv(np.eye(2 * n) + C * K[None, :])
+        # The linear law's exact solution is one chord step from s_free (C (I + K C)^-1 = (I + C K)^-1 C).
+        s = s_free - chord @ (C @ (K * s_free + spin))
+        f = -(K * s + spin)
         for iteration in range(1, CREEP_MAX_ITERATIONS + 1):
             Fx, Fy, Mz, _ = fastsim_kernel(a, b, N, c.mu, s[:n], s[n:], phi, C11, C22, C23, c.shear_modulus,
                                            c.fastsim_grid)
