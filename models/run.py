@@ -32,7 +32,8 @@ from models.vehicle import (BogieParameters, bogie_layout, build_bogie, car_body
 from models.wheel_rail import WheelRailContact
 from turnout_fe.layout import TurnoutLayout
 from turnout_fe.modal import ModalModel, build_modal_model
-from turnout_fe.selection import ModeSelection, route_participation, select_by_participation
+from turnout_fe.selection import (ModeSelection, route_participation, select_by_count, select_by_max_frequency,
+                                  select_by_participation)
 
 
 #: Every second rail node under the route's wheels samples the participation (923 points on the diverging route):
@@ -57,9 +58,9 @@ def mode_selection(scenario: Scenario) -> ModeSelection:
     participation, the share of the route's static flexibility they capture."""
     candidates = _candidate_modes(scenario)
     if scenario.participation_fraction is None:
-        n = candidates.n_modes
-        criterion = "count" if scenario.n_modes is not None else "max_frequency"
-        return ModeSelection(np.arange(n), criterion, candidates)
+        if scenario.n_modes is not None:
+            return select_by_count(candidates, scenario.n_modes)
+        return select_by_max_frequency(candidates, scenario.max_frequency_hz)
     participation = route_participation(candidates, scenario.route, sample_stride=PARTICIPATION_SAMPLE_STRIDE)
     return select_by_participation(candidates, participation, scenario.participation_fraction)
 
