@@ -111,7 +111,7 @@ class _Grid(NamedTuple):
     slip_y: np.ndarray       # (n_x n_y, 2): step p_y into each cell per unit beta, gamma_y
     bound_shape: np.ndarray  # (n_x, n_y, 1) cell-mean parabolic pressure, sum(. * area) = 1
     area: np.ndarray         # cell areas / (a b), shape (n_x, n_y)
-    weights: np.ndarray      # (3, n_x n_y) complex: area, x/a * area, y/b * area
+    weights: np.ndarray      # (3, n_x n_y): area, x/a * area, y/b * area
     total_area: float        # sum of the cell areas / (a b), -> pi
 
 
@@ -141,8 +141,8 @@ def _grid(n_x, n_y):
     :func:`fastsim_kernel` (rigid slip rates alpha, gamma_x, beta, gamma_y):
     p_x = (gamma_x y - alpha) step and p_y = -(beta step + gamma_y x_slip step).
     ``slip_x`` and ``slip_y`` hold the multipliers, so that all steps of all
-    patches are two matrix products; ``weights`` turns the tractions into the
-    force and moment sums in another.
+    patches are one matrix product (:func:`_march`); ``weights`` turns the
+    tractions into the force and moment sums in another.
     """
     y, width = leggauss(n_y)
     half_length = np.sqrt(1.0 - y * y)
@@ -158,7 +158,7 @@ def _grid(n_x, n_y):
     bound_shape = bound_shape / np.sum(bound_shape * area)
     slip_x = np.stack([-step, y * step], axis=-1).reshape(-1, 2)
     slip_y = np.stack([-step, -(x_slip * step)], axis=-1).reshape(-1, 2)
-    weights = np.stack([area, x_mid * area, y * area]).reshape(3, -1).astype(complex)
+    weights = np.stack([area, x_mid * area, y * area]).reshape(3, -1)
     arrays = [slip_x, slip_y, bound_shape[:, :, np.newaxis], np.ascontiguousarray(area), weights]
     for array in arrays:
         array.setflags(write=False)
@@ -166,14 +166,25 @@ def _grid(n_x, n_y):
 
 
 @lru_cache(maxsize=32)
-def _slip(n_x, n_y, G):
-    """The grid's step multipliers times the slip factors of shear modulus G [Pa] (:data:`_SLIP_FACTORS`), for
-    p_x and p_y: the steps of all patches from their march coefficients. Cached: a run has one G."""
+def _march(n_x, n_y, G):
+    """Real constants of the march for n_x cells, n_y strips and shear modulus G [Pa]. Cached: a run has one G.
+
+    ``steps`` (n_x 2 n_y, 4) maps the march coefficients (4, n_patches) to the traction steps into all cells,
+    rows ordered (cell, component x/y, strip), so that one product gives them in the march's order: the grid's
+    step multipliers times the slip factors (:data:`_SLIP_FACTORS`). ``sums`` (4, n_x 2 n_y) maps the tractions
+    to the sums of area p_x, area p_y, (x/a) area p_y and (y/b) area p_x.
+    """
     grid = _grid(n_x, n_y)
-    slip = (grid.slip_x * (G * _SLIP_FACTORS[:2]), grid.slip_y * (G * _SLIP_FACTORS[2:]))
-    for array in slip:
+    steps = np.zeros((n_x, 2, n_y, 4))
+    steps[:, 0, :, :2] = (grid.slip_x * (G * _SLIP_FACTORS[:2])).reshape(n_x, n_y, 2)
+    steps[:, 1, :, 2:] = (grid.slip_y * (G * _SLIP_FACTORS[2:])).reshape(n_x, n_y, 2)
+    area, x_area, y_area = grid.weights.real.reshape(3, n_x, n_y)
+    sums = np.zeros((4, n_x, 2, n_y))
+    sums[0, :, 0], sums[1, :, 1], sums[2, :, 1], sums[3, :, 0] = area, area, x_area, y_area
+    steps, sums = steps.reshape(-1, 4), sums.reshape(4, -1)
+    for array in (steps, sums):
         array.setflags(write=False)
-    return slip
+    return steps, sums
 
 
 def _check_grid(n_grid):
@@ -325,36 +336,33 @@ def fastsim_kernel(a, b, N, mu, xi, eta, phi, C11, C22, C23, G, n_grid, keep_fac
     """
     n_x, n_y = n_grid
     grid = _grid(n_x, n_y)
+    steps, sums = _march(n_x, n_y, G)
     n_patches = a.size
-    # March coefficients (see _SLIP_FACTORS) of all patches, and the steps p_x + i p_y into all cells
+    # March coefficients (see _SLIP_FACTORS) of all patches, and the traction steps into all cells
     ab = a * b
     coefficients = np.empty((4, n_patches))
     np.multiply(xi, C11, out=coefficients[0])
     np.multiply(eta, C22, out=coefficients[2])
     np.multiply(phi * C23, np.sqrt(ab), out=coefficients[3])
     np.multiply(coefficients[3], b / a, out=coefficients[1])
-    slip_x, slip_y = _slip(n_x, n_y, G)
-    increment = np.empty((n_x * n_y, n_patches), dtype=complex)
-    np.matmul(slip_x, coefficients[:2], out=increment.real)
-    np.matmul(slip_y, coefficients[2:], out=increment.imag)
-    increment = increment.reshape(n_x, n_y, n_patches)
+    # (n_x, 2, n_y, n_patches): the march overwrites the steps with the tractions, cell by cell
+    traction = (steps @ coefficients).reshape(n_x, 2, n_y, n_patches)
     bound = grid.bound_shape * (mu * N / ab)
     bound_floor = bound + _TINY_BOUND
-
-    traction = np.empty_like(increment)
-    factor = np.empty(increment.shape, dtype=float)
-    magnitude = np.empty((n_y, n_patches), dtype=float)
-    previous = np.zeros((n_y, n_patches), dtype=complex)
-    for current, step, cell_bound, cell_floor, cell_factor in zip(traction, increment, bound, bound_floor, factor):
-        np.add(previous, step, out=current)
-        np.abs(current, out=magnitude)
+    factor = np.empty(bound.shape)
+    magnitude = np.empty((n_y, n_patches))
+    previous = None
+    for current, cell_bound, cell_floor, cell_factor in zip(traction, bound, bound_floor, factor):
+        if previous is not None:
+            current += previous
+        np.hypot(current[0], current[1], out=magnitude)
         np.maximum(magnitude, cell_floor, out=magnitude)
         np.divide(cell_bound, magnitude, out=cell_factor)
         current *= cell_factor
         previous = current
 
-    sums = grid.weights @ traction.reshape(n_x * n_y, n_patches)
-    F_x = ab * sums[0].real
-    F_y = ab * sums[0].imag
-    M_z = ab * (a * sums[1].imag - b * sums[2].real)
+    s_x, s_y, s_xy, s_yx = sums @ traction.reshape(-1, n_patches)
+    F_x = ab * s_x
+    F_y = ab * s_y
+    M_z = ab * (a * s_xy - b * s_yx)
     return F_x, F_y, M_z, (factor if keep_factor else None)

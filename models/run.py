@@ -443,6 +443,7 @@ def run(scenario: Scenario | None = None, *, progress: bool = False) -> Simulati
     if contact.creep_solves:
         statistics["creep_solves"] = contact.creep_solves
         statistics["fastsim_iterations_per_creep_solve"] = contact.creep_iterations / contact.creep_solves
+        statistics["creep_solves_unconverged"] = contact.creep_unconverged
     return SimulationResult(
         **arrays,
         statistics=json.dumps(statistics),

@@ -194,6 +194,7 @@ class WheelRailContact:
         self.normal_solves = 0
         self.creep_iterations = 0
         self.creep_solves = 0
+        self.creep_unconverged = 0  # creep solves that ended at CREEP_MAX_ITERATIONS above CREEP_TOLERANCE
         # In front of the split the diverging nose leg's surface is the monoblock nose: the rail line each line
         # runs on there (itself but for the diverging leg), and the slots' lines on either side of the split.
         self._x_split = float(layout.x_nose_split)
@@ -284,37 +285,46 @@ class WheelRailContact:
         from FASTSIM. With Kalker's linear law f = -K s - (0, k23 phi), K = G c^2 diag(C11, C22) and
         k23 = G c^3 C23 per point (c^2 = a b), the solution is exact in one chord step
         s <- s - (I + C K / V)^-1 (s - s_free - C f(s) / V) from s_free; FASTSIM's slope is lower in partial slip,
-        so the chord steps go on, each one FASTSIM call, until the forces change by at most the tolerance. The coupling is strong: with 500 modes at h = 2e-4 s the loop
-        gain of a point on itself is about 7, and the points of one wheel on one rail (tread and flange,
+        so the chord steps go on, each after one FASTSIM call, until the next step would change no force by more
+        than the tolerance (bounded by K times the step). The coupling is strong: with 500 modes at h = 2e-4 s the
+        loop gain of a point on itself is about 7, and the points of one wheel on one rail (tread and flange,
         centimetres apart) are coupled nearly as strongly. Scaling eta for each point alone, spin part left out,
         gave a spurious force pair of +-2.7 kN on tangent track and a swing of the curving wheelset's lateral
         force between the RK4 stages of 10 to 19 kN (with this solve: none in the linear range).
         """
         c = self.contact
         n = V.size
-        zero = np.zeros(n)
-        e_x = _turn(np.stack([tp, zero, zero], axis=1), turn_p)
-        e_y = _turn(np.stack([zero, tp * n_z, -tp * n_y], axis=1), turn_p)
-        r = np.concatenate([np.einsum("nim,ni->nm", rows, e_x), np.einsum("nim,ni->nm", rows, e_y)])  # (2n, M)
+        # e_x = tp (cos, sin, 0) and e_y = tp (-n_z sin, n_z cos, -n_y): the contact-plane axes in global axes
+        cos, sin = turn_p.real, turn_p.imag
+        E = np.empty((2, n, 1, 3))
+        E[0, :, 0, 0], E[0, :, 0, 1], E[0, :, 0, 2] = tp * cos, tp * sin, 0.0
+        tn = tp * n_z
+        E[1, :, 0, 0], E[1, :, 0, 1], E[1, :, 0, 2] = -tn * sin, tn * cos, -tp * n_y
+        r = (E @ rows).reshape(2 * n, -1)  # (2n, M)
         shear = c.shear_modulus * a * b
         K = np.concatenate([shear * C11, shear * C22])
-        V2 = np.concatenate([V, V])
-        C = (r * c_v) @ r.T / V2[:, None]  # creepage per unit creep force [1/N]
+        C = (r * c_v) @ r.T
+        C /= np.concatenate([V, V])[:, None]  # creepage per unit creep force [1/N]
         s_free = np.concatenate([xi, eta])
-        spin = np.concatenate([zero, shear * np.sqrt(a * b) * C23 * phi])
-        chord = np.linalg.inv(np.eye(2 * n) + C * K[None, :])
+        spin = np.zeros(2 * n)
+        spin[n:] = shear * np.sqrt(a * b) * C23 * phi
+        system = C * K
+        system.flat[::2 * n + 1] += 1.0
+        chord = np.linalg.inv(system)
         # The linear law's exact solution is one chord step from s_free (C (I + K C)^-1 = (I + C K)^-1 C).
         s = s_free - chord @ (C @ (K * s_free + spin))
-        f = -(K * s + spin)
         for iteration in range(1, CREEP_MAX_ITERATIONS + 1):
             Fx, Fy, Mz, _ = fastsim_kernel(a, b, N, c.mu, s[:n], s[n:], phi, C11, C22, C23, c.shear_modulus,
                                            c.fastsim_grid)
-            f_new = np.concatenate([Fx, Fy])
-            change = np.max(np.abs(f_new - f))
-            f = f_new
-            if change <= CREEP_TOLERANCE:
+            step = chord @ (s - s_free - C @ np.concatenate([Fx, Fy]))
+            # The next step would change each force by at most K |step|: FASTSIM's slope is the linear law's in
+            # adhesion and lower in partial slip. Stopping on that bound spares the call that would confirm it.
+            change = K * step
+            if max(change.max(), -change.min()) <= CREEP_TOLERANCE:
                 break
-            s = s - chord @ (s - s_free - C @ f)
+            s = s - step
+        else:
+            self.creep_unconverged += 1
         self.creep_iterations += iteration
         self.creep_solves += 1
         return Fx, Fy, Mz, s[:n], s[n:]
