@@ -198,7 +198,7 @@ class ModalTrack:
         with many modes)."""
         table, g, xi, on_model = self._head_nodes(points)
         n = g.size
-        u, _ = self.displacement(table.take(np.concatenate([g, g + 1]), axis=0), q, q_t)
+        u = self.displacement_only(table.take(np.concatenate([g, g + 1]), axis=0), q)
         w = xi[:, None]
         return ((1.0 - w) * u[:n] + w * u[n:]) * on_model[:, None]
 
@@ -230,6 +230,10 @@ class ModalTrack:
     def displacement(self, rows: np.ndarray, q: np.ndarray, q_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Displacement and velocity (n, 3) [m], [m/s] of the points from modal coordinates q, q_t (M,)."""
         return _at_points(rows, q), _at_points(rows, q_t)
+
+    def displacement_only(self, rows: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Displacement (n, 3) [m] of the points, ``displacement(rows, q, q_t)[0]`` without the velocity."""
+        return _at_points(rows, q)
 
     def loads(self, rows: np.ndarray, forces: np.ndarray) -> np.ndarray:
         """Modal loads (M,) of forces (n, 3) [N] acting ON the rail at the points (global axes)."""
@@ -336,6 +340,10 @@ class HoldTrack(ModalTrack):
         """Displacement and velocity (n, 3) of the points at the stage without the stage's own load (u_free)."""
         _, _, u, v, _, _ = self._stage(self._theta)
         return _at_points(rows, u), _at_points(rows, v)
+
+    def displacement_only(self, rows: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Displacement (n, 3) of the points at the stage without the stage's own load, without the velocity."""
+        return _at_points(rows, self._stage(self._theta)[2])
 
     def compliance(self) -> tuple[np.ndarray, np.ndarray]:
         """Diagonal modal compliances (M,) of displacement and velocity to the stage's modal load: 2 Re W, 2 Re λW."""

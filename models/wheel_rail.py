@@ -209,6 +209,7 @@ class WheelRailContact:
         centred = tables.lookup_packed(tables.stations, np.zeros(tables.stations.size)).present
         first = np.argmax(centred, axis=2)
         self._nominal_line = np.where(centred.any(axis=2), self._slot_line[np.arange(2)[None, :], first], -1)
+        self._station_midpoints = 0.5 * (tables.stations[1:] + tables.stations[:-1])
 
     # ---- route geometry -------------------------------------------------------------------------------------
     def _running_line(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -284,9 +285,11 @@ class WheelRailContact:
         with E_i the rows e_x, e_y of point i, so the creepages s = (xi, eta) solve s = s_free + C f(s) / V with f
         from FASTSIM. With Kalker's linear law f = -K s - (0, k23 phi), K = G c^2 diag(C11, C22) and
         k23 = G c^3 C23 per point (c^2 = a b), the solution is exact in one chord step
-        s <- s - (I + C K / V)^-1 (s - s_free - C f(s) / V) from s_free; FASTSIM's slope is lower in partial slip,
-        so the chord steps go on, each after one FASTSIM call, until the next step would change no force by more
-        than the tolerance (bounded by K times the step). The coupling is strong: with 500 modes at h = 2e-4 s the
+        s <- s - (I + C K / V)^-1 (s - s_free - C f(s) / V) from s_free. FASTSIM's slope is lower in partial slip
+        and sliding, so the steps go on, each after one FASTSIM call, with Broyden's update of the inverse
+        Jacobian, until the next step would change no force by more than the tolerance (bounded by K times the
+        step); solves still above it after :data:`CREEP_MAX_ITERATIONS` calls are counted in
+        ``creep_unconverged``. The coupling is strong: with 500 modes at h = 2e-4 s the
         loop gain of a point on itself is about 7, and the points of one wheel on one rail (tread and flange,
         centimetres apart) are coupled nearly as strongly. Scaling eta for each point alone, spin part left out,
         gave a spurious force pair of +-2.7 kN on tangent track and a swing of the curving wheelset's lateral
@@ -310,19 +313,27 @@ class WheelRailContact:
         spin[n:] = shear * np.sqrt(a * b) * C23 * phi
         system = C * K
         system.flat[::2 * n + 1] += 1.0
-        chord = np.linalg.inv(system)
-        # The linear law's exact solution is one chord step from s_free (C (I + K C)^-1 = (I + C K)^-1 C).
-        s = s_free - chord @ (C @ (K * s_free + spin))
+        H = np.linalg.inv(system)  # inverse Jacobian of the residual with the linear law's slope
+        # The linear law's exact solution is one step from s_free (C (I + K C)^-1 = (I + C K)^-1 C).
+        s = s_free - H @ (C @ (K * s_free + spin))
+        residual = None
         for iteration in range(1, CREEP_MAX_ITERATIONS + 1):
             Fx, Fy, Mz, _ = fastsim_kernel(a, b, N, c.mu, s[:n], s[n:], phi, C11, C22, C23, c.shear_modulus,
                                            c.fastsim_grid)
-            step = chord @ (s - s_free - C @ np.concatenate([Fx, Fy]))
-            # The next step would change each force by at most K |step|: FASTSIM's slope is the linear law's in
-            # adhesion and lower in partial slip. Stopping on that bound spares the call that would confirm it.
+            previous, residual = residual, s - s_free - C @ np.concatenate([Fx, Fy])
+            if previous is not None:
+                # Broyden's update of H with the last step: in partial slip and sliding FASTSIM's slope falls
+                # far below the linear law's, and with a loop gain of order 1 the steps on the linear slope alone
+                # converge slowly (8 calls left some forces 27 N off in the switch panel, 500 modes).
+                Hy = H @ (residual - previous)
+                H += np.outer(step - Hy, step @ H) / (step @ Hy)
+            step = -(H @ residual)
+            # The next step would change each force by at most about K |step|: FASTSIM's slope is the linear
+            # law's in adhesion and lower in partial slip. Stopping on that bound spares the confirming call.
             change = K * step
             if max(change.max(), -change.min()) <= CREEP_TOLERANCE:
                 break
-            s = s - step
+            s = s + step
         else:
             self.creep_unconverged += 1
         self.creep_iterations += iteration
@@ -339,29 +350,25 @@ class WheelRailContact:
         forces, torques, loads, _ = self.evaluate(positions, R_w, velocities, angular_velocities, modal_q, modal_q_t)
         return forces, torques, loads
 
-    def _rail_lateral_shift(self, X: np.ndarray, ch: np.ndarray, sh: np.ndarray, q: np.ndarray,
+    def _rail_lateral_shift(self, X: np.ndarray, ch: np.ndarray, sh: np.ndarray, exists: np.ndarray, q: np.ndarray,
                             q_t: np.ndarray) -> np.ndarray:
         """Lateral displacement (n_ws, 2) [m] of the nominal rail head under each wheel (left, right; track y).
 
-        A wheel off the FE model, or on a side without a rail line there, takes its wheelset's other side (both
-        zero off the model)."""
+        ``exists`` (n_ws, n_lines): :meth:`RailLineGeometry.exists_at` of the wheelsets' stations. A wheel off the
+        FE model, or on a side without a rail line there, takes its wheelset's other side (both zero off the
+        model)."""
         n_ws = X.size
-        tables = self.tables
-        i = np.minimum(np.maximum(tables.stations.searchsorted(X), 1), tables.stations.size - 1)
-        near = np.where(X - tables.stations[i - 1] < tables.stations[i] - X, i - 1, i)
-        x2 = np.repeat(X, 2)
-        line = self._running_line(self._nominal_line[near].ravel(), x2)
-        valid = (line >= 0) & self.lines.exists(line, x2)
+        nominal = self._nominal_line[self._station_midpoints.searchsorted(X, side="right")]  # nearest station's
+        line = np.where((X < self._x_split)[:, None] & (nominal >= 0), self._line_in_front[nominal], nominal)
+        valid = (line >= 0) & exists[np.arange(n_ws)[:, None], line]
         if not valid.any():
             return np.zeros((n_ws, 2))
-        offset = np.zeros((int(valid.sum()), 3))
+        ws, side = np.nonzero(valid)
+        offset = np.zeros((ws.size, 3))
         offset[:, 2] = RAIL_AXIS_BELOW_TOP
-        ws = np.repeat(np.arange(n_ws), 2)
-        pts = RailPoints(line[valid], x2[valid], offset, ws[valid], (np.arange(2 * n_ws) % 2)[valid])
-        u = self.track.head_displacement(pts, q, q_t)
-        lat = np.zeros(2 * n_ws)
-        lat[valid] = ch[ws[valid]] * u[:, 1] - sh[ws[valid]] * u[:, 0]
-        lat, valid = lat.reshape(n_ws, 2), valid.reshape(n_ws, 2)
+        u = self.track.head_displacement(RailPoints(line[ws, side], X[ws], offset, ws, side), q, q_t)
+        lat = np.zeros((n_ws, 2))
+        lat[ws, side] = ch[ws] * u[:, 1] - sh[ws] * u[:, 0]
         return np.where(valid, lat, lat[:, ::-1])
 
     def evaluate(self, positions, R_w, velocities, omega, q, q_t, keep: bool = False):
@@ -428,12 +435,12 @@ class WheelRailContact:
         # line by half the widening, and a flange contact angle changes by 0.7 rad within 0.6 mm of y (switch
         # blade). A table row of side k holds only that side's points at nominal height and zero roll, so its
         # points do not depend on the other side's y. Row 2 w + k of the look-up is wheel k of wheelset w.
-        u_side = self._rail_lateral_shift(X, ch, sh, q, q_t) if track.moves else np.zeros((n_ws, 2))
+        exists = self.lines.exists_at(X)  # (n_ws, n_lines)
+        u_side = self._rail_lateral_shift(X, ch, sh, exists, q, q_t) if track.moves else np.zeros((n_ws, 2))
         look: PackedLookup = self.tables.lookup_packed(np.repeat(X, 2), (y_w[:, None] - u_side).ravel())
         present = look.present[np.arange(2 * n_ws), np.arange(2 * n_ws) % 2].reshape(n_ws, 2, -1)
 
         # Tabulated contact points and check-rail candidates on rail lines that exist under their wheelset.
-        exists = self.lines.exists_at(X)  # (n_ws, n_lines)
         ws_i, k_i, s_i = np.nonzero(present)
         line = self._slot_running_line[(X < self._x_split)[ws_i].astype(int), k_i, s_i]
         ok = exists[ws_i, line]
