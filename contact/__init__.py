@@ -1,0 +1,31 @@
+"""Wheel-rail contact (paper Sections 4 and 6): profiles, contact geometry, Hertz, FASTSIM, check rail.
+
+Pure numpy/scipy, SI units throughout. The user-facing functions, plain floats or numpy arrays in and out:
+
+* :func:`hertz` (``A, B, normal_force, E=2.1e11, nu=0.3``): Hertz ellipse semi-axes a (rolling direction) and
+  b [m], approach delta [m], peak pressure p0 [Pa] and C_H [N/m^1.5] from the half sums A, B of the principal
+  relative curvatures [1/m];
+* :func:`fastsim` (``a, b, normal_force, xi, eta, phi, mu=0.3, G=8.0e10, nu=0.28, n_grid=(8, 8)``): Kalker's
+  FASTSIM creep forces F_x, F_y [N] and spin moment M_z [N m] on the wheel (sign convention in
+  :mod:`contact.fastsim`);
+* :func:`kalker_coefficients` (``a_over_b, nu``): Kalker's C11, C22, C23, C33;
+* :func:`check_rail_force`: flange back against the check rail (paper Eqs. 29-31);
+* :func:`rolling_radius_difference` and :func:`equivalent_conicity`: Delta r(y) and the equivalent conicity of
+  a wheel/rail profile pair for a gauge and a rail inclination (plot: :func:`contact.plotting.plot_rolling_radius_difference`);
+* profiles: :func:`s1002_wheel`, :func:`rail_60e1`, and the readers :func:`read_simpack_profile` (.prr/.prw),
+  :func:`read_text_profile` (y-z columns) and :func:`read_ban` (MiniProf).
+
+The contact-geometry tables along the turnout are in :mod:`contact.route_tables`. ``contact.hertz`` and
+``contact.fastsim`` name the functions; the other names of their modules import as
+``from contact.fastsim import fastsim_kernel``.
+"""
+from contact.checkrail import check_rail_force
+from contact.conicity import equivalent_conicity, rolling_radius_difference
+from contact.fastsim import fastsim
+from contact.hertz import hertz_contact as hertz
+from contact.io import read_ban, read_simpack_profile, read_text_profile
+from contact.kalker import kalker_coefficients
+from contact.profiles import rail_60e1, s1002_wheel
+
+__all__ = ["check_rail_force", "equivalent_conicity", "fastsim", "hertz", "kalker_coefficients", "rail_60e1",
+           "read_ban", "read_simpack_profile", "read_text_profile", "rolling_radius_difference", "s1002_wheel"]
