@@ -421,13 +421,11 @@ class WheelRailContact:
         kin[1], kin[2], kin[3], kin[4] = R_w[:, :, 1], velocities, omega, 0.0
         state = _turn(kin, turn_t)
         state[0, :, 2] -= self.r0
-        axle, v_t, w_t, extra = state[1], state[2], state[3], state[4]
+        axle, extra = state[1], state[4]
         axle *= np.sign(axle[:, 1:2])  # a wheelset running backwards (trailing move) has its axle to the right
         np.arctan2(axle[:, 2], axle[:, 1], out=extra[:, 0])
         np.arctan2(-axle[:, 0], axle[:, 1], out=extra[:, 2])
         y_w, z_w, roll_w, yaw_w = state[0, :, 1], state[0, :, 2], extra[:, 0], extra[:, 2]
-        if np.abs(v_t[:, 0]).min() <= 0:
-            raise ValueError("a wheelset has no forward speed: creepages are undefined")
 
         # Rigid contact geometry at the wheelset's displacement relative to the rails (paper Section 4).
         # Each wheel is looked up at its own displacement relative to its rail, y_w - u_k: where the gauge widens
@@ -553,6 +551,8 @@ class WheelRailContact:
         dvx, dvy, dvz = slip[:, :n_p]
         tp = np.sign(vx[:n_p])  # direction of travel
         Vp = np.abs(vx[:n_p])
+        if n_p and not Vp.min() > 0:
+            raise ValueError("a wheelset has no forward speed: creepages are undefined")
         # contact frame: e_x = travel * t, e_y = n x e_x = travel * (0, n_z, -n_y)
         xi = tp * dvx / Vp
         eta = tp * (dvy * n_z - dvz * n_y) / Vp
