@@ -4,8 +4,9 @@ One call evaluates every contact of every wheel of the bogie:
 
 1. each wheelset's station X along the route, its lateral displacement y, height, roll and yaw in the track
    reference frame (paper Section 5);
-2. the rails' mean lateral displacement under the wheelset is subtracted from y (paper Section 4) and the
-   pre-computed contact geometry is looked up (:class:`contact.route_tables.RouteContactTables`);
+2. each rail's lateral displacement under the wheelset is subtracted from y (paper Section 4: the rails'
+   displacement; here rail by rail, since stock rail and switch blade, wing rail and nose deflect differently)
+   and the pre-computed contact geometry is looked up (:class:`contact.route_tables.RouteContactTables`);
 3. for every tabulated contact point: its rail point (rail line, station, offset from the beam axis), the rail
    displacement and velocity there from the track model, and the normal deformation
    ``delta = -gap_0 + (u_rail - u_wheel) · n`` (Eqs. 27–28), ``u_wheel`` being the rigid motion of the wheel point
@@ -204,12 +205,25 @@ class WheelRailContact:
         self._slot_running_line = np.stack([self._slot_line, np.where(self._slot_line >= 0,
                                                                       self._line_in_front[self._slot_line], -1)])
         self._check_sides = self._check_line >= 0
-        # Nominal rail head of each side at every station: the first rail the centred wheelset (y = 0) touches.
-        # The rails' mean lateral displacement is measured there (paper Section 4).
-        centred = tables.lookup_packed(tables.stations, np.zeros(tables.stations.size)).present
-        first = np.argmax(centred, axis=2)
-        self._nominal_line = np.where(centred.any(axis=2), self._slot_line[np.arange(2)[None, :], first], -1)
-        self._station_midpoints = 0.5 * (tables.stations[1:] + tables.stations[:-1])
+        # Look-up rows: one per wheel and rail line of its side. Paper Section 4 looks the geometry up at the
+        # wheelset's displacement relative to the rails; the rails of one side (stock rail and switch blade, wing
+        # rail and nose) deflect differently, so each rail's points are looked up at the wheel's displacement
+        # relative to that rail. A table row of side k at nominal height and zero roll holds points that depend
+        # only on that lateral position, rail by rail. Row r of a wheelset is side _row_side[r], rail line
+        # _row_line[r]; slot (k, s) is read from row _slot_row[k, s] of its wheelset.
+        rows, self._slot_row = [], np.zeros(self._slot_line.shape, dtype=int)
+        self._side_row = np.zeros(2, dtype=int)  # the first row of each side (its check rail is read there)
+        for k in range(2):
+            side_lines = list(dict.fromkeys(int(n) for n in self._slot_line[k] if n >= 0))
+            if not side_lines:
+                raise ValueError(f"the contact tables have no rail line on side {k}")
+            self._side_row[k] = len(rows)
+            self._slot_row[k] = len(rows) + np.array([side_lines.index(n) if n >= 0 else 0
+                                                      for n in self._slot_line[k]])
+            rows += [(k, n) for n in side_lines]
+        self._row_side = np.array([k for k, _ in rows])
+        self._row_line = np.array([n for _, n in rows])
+        self._side_ix, self._slot_ix = np.arange(2)[:, None], np.arange(tables.n_slots)[None, :]
 
     # ---- route geometry -------------------------------------------------------------------------------------
     def _running_line(self, line: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -352,24 +366,22 @@ class WheelRailContact:
 
     def _rail_lateral_shift(self, X: np.ndarray, ch: np.ndarray, sh: np.ndarray, exists: np.ndarray, q: np.ndarray,
                             q_t: np.ndarray) -> np.ndarray:
-        """Lateral displacement (n_ws, 2) [m] of the nominal rail head under each wheel (left, right; track y).
+        """Lateral displacement (n_ws, n_rows) [m] (track y) of each look-up row's rail head under each wheelset.
 
-        ``exists`` (n_ws, n_lines): :meth:`RailLineGeometry.exists_at` of the wheelsets' stations. A wheel off the
-        FE model, or on a side without a rail line there, takes its wheelset's other side (both zero off the
-        model)."""
+        ``exists`` (n_ws, n_lines): :meth:`RailLineGeometry.exists_at` of the wheelsets' stations; a rail line that
+        does not exist there gets zero (none of its points is used)."""
         n_ws = X.size
-        nominal = self._nominal_line[self._station_midpoints.searchsorted(X, side="right")]  # nearest station's
-        line = np.where((X < self._x_split)[:, None] & (nominal >= 0), self._line_in_front[nominal], nominal)
-        valid = (line >= 0) & exists[np.arange(n_ws)[:, None], line]
+        line = np.where((X < self._x_split)[:, None], self._line_in_front[self._row_line], self._row_line)
+        valid = exists[np.arange(n_ws)[:, None], line]
+        shift = np.zeros(line.shape)
         if not valid.any():
-            return np.zeros((n_ws, 2))
-        ws, side = np.nonzero(valid)
+            return shift
+        ws, r = np.nonzero(valid)
         offset = np.zeros((ws.size, 3))
         offset[:, 2] = RAIL_AXIS_BELOW_TOP
-        u = self.track.head_displacement(RailPoints(line[ws, side], X[ws], offset, ws, side), q, q_t)
-        lat = np.zeros((n_ws, 2))
-        lat[ws, side] = ch[ws] * u[:, 1] - sh[ws] * u[:, 0]
-        return np.where(valid, lat, lat[:, ::-1])
+        u = self.track.head_displacement(RailPoints(line[ws, r], X[ws], offset, ws, self._row_side[r]), q, q_t)
+        shift[ws, r] = ch[ws] * u[:, 1] - sh[ws] * u[:, 0]
+        return shift
 
     def evaluate(self, positions, R_w, velocities, omega, q, q_t, keep: bool = False):
         """Forces (n_ws, 3) and torques (n_ws, 3) on the wheelset centres (global), generalised track loads.
@@ -427,16 +439,17 @@ class WheelRailContact:
         np.arctan2(-axle[:, 0], axle[:, 1], out=extra[:, 2])
         y_w, z_w, roll_w, yaw_w = state[0, :, 1], state[0, :, 2], extra[:, 0], extra[:, 2]
 
-        # Rigid contact geometry at the wheelset's displacement relative to the rails (paper Section 4).
-        # Each wheel is looked up at its own displacement relative to its rail, y_w - u_k: where the gauge widens
-        # under a flange force, the wheels' positions on their rails differ from the wheelset's on the mean rail
-        # line by half the widening, and a flange contact angle changes by 0.7 rad within 0.6 mm of y (switch
-        # blade). A table row of side k holds only that side's points at nominal height and zero roll, so its
-        # points do not depend on the other side's y. Row 2 w + k of the look-up is wheel k of wheelset w.
+        # Rigid contact geometry at each wheel's displacement relative to each of its rails, y_w - u (paper
+        # Section 4; see the look-up rows in __init__). Where the gauge widens under a flange force, or a switch
+        # blade deflects away from its stock rail, the wheel's position on a rail differs from the wheelset's on
+        # the mean rail line, and a flange contact angle changes by 0.7 rad within 0.6 mm of y (switch blade).
         exists = self.lines.exists_at(X)  # (n_ws, n_lines)
-        u_side = self._rail_lateral_shift(X, ch, sh, exists, q, q_t) if track.moves else np.zeros((n_ws, 2))
-        look: PackedLookup = self.tables.lookup_packed(np.repeat(X, 2), (y_w[:, None] - u_side).ravel())
-        present = look.present[np.arange(2 * n_ws), np.arange(2 * n_ws) % 2].reshape(n_ws, 2, -1)
+        n_rows = self._row_line.size
+        shift = (self._rail_lateral_shift(X, ch, sh, exists, q, q_t) if track.moves
+                 else np.zeros((n_ws, n_rows)))
+        look: PackedLookup = self.tables.lookup_packed(np.repeat(X, n_rows), (y_w[:, None] - shift).ravel())
+        row_of = np.arange(n_ws)[:, None, None] * n_rows + self._slot_row  # look-up row of each slot
+        present = look.present[row_of, self._side_ix, self._slot_ix]  # (n_ws, 2, n_slots)
 
         # Tabulated contact points and check-rail candidates on rail lines that exist under their wheelset.
         ws_i, k_i, s_i = np.nonzero(present)
@@ -446,8 +459,9 @@ class WheelRailContact:
             # a slot whose rail line ends between the two stations it is interpolated from
             ws_i, k_i, s_i, line = ws_i[ok], k_i[ok], s_i[ok], line[ok]
         n_p = ws_i.size
-        P = look.values[2 * ws_i + k_i, :, k_i, s_i]  # (n_p, n_fields)
-        cw, ck = np.nonzero(np.isfinite(look.check_face[::2]) & self._check_sides)
+        P = look.values[row_of[ws_i, k_i, s_i], :, k_i, s_i]  # (n_p, n_fields)
+        side_rows = np.arange(n_ws)[:, None] * n_rows + self._side_row  # (n_ws, 2)
+        cw, ck = np.nonzero(np.isfinite(look.check_face[side_rows, self._side_ix.T]) & self._check_sides)
         line_c = self._check_line[ck]
         inside = exists[cw, line_c]
         if not inside.all():
@@ -458,7 +472,7 @@ class WheelRailContact:
         owner = np.concatenate([ws_i, cw])
         s_all = state[:, owner]  # the contacts' wheelset states
         sp, sc = s_all[:, :n_p], s_all[:, n_p:]
-        back = look.flange_back_y[2 * cw + ck, ck]
+        back = look.flange_back_y[side_rows[cw, ck], ck]
         sgn = SIGMA[ck]
 
         # Rail displacement and velocity (track axes) at the contact points and the check rails' faces, in one
@@ -493,7 +507,8 @@ class WheelRailContact:
         n_y, n_z = normal[:, :n_p]
         np.multiply(-sig, np.sin(gamma), out=n_y)
         np.cos(gamma, out=n_z)
-        y_wp, z_wp, roll_p, u_lat_p = sp[0, :, 1], sp[0, :, 2], sp[4, :, 0], u_side[ws_i, k_i]
+        y_wp, z_wp, roll_p, u_lat_p = (sp[0, :, 1], sp[0, :, 2], sp[4, :, 0],
+                                        shift[ws_i, self._slot_row[k_i, s_i]])
         # every contact from its wheelset centre (track axes; r_x = 0)
         r_all = np.empty((2, n_p + n_c))
         r_y, r_z = r_all[:, :n_p]
@@ -508,7 +523,7 @@ class WheelRailContact:
                  - roll_p * lever)
         C_H = P[:, _F["C_H"]] if c.normal_law == "hertz" else None
         # Flange back against the check rail's guiding face (Eq. 30): the face moves with the check rail.
-        delta_back = look.check_face[2 * cw, ck] + sgn * (u_back - u_side[cw, ck]) - back
+        delta_back = look.check_face[side_rows[cw, ck], ck] + sgn * (u_back - shift[cw, self._side_row[ck]]) - back
         compliance = getattr(track, "compliance", None)
         R_n = self._residual_rows(line, X[ws_i]) if self.residual is not None and n_p else None
         if (compliance is not None or R_n is not None) and n_p + n_c:

@@ -66,3 +66,59 @@ def test_roll_about_the_axle_closes_the_flange_gap_as_the_profiles_do(setup, d_r
                  - normal_gap_from_profiles(X, Y, roll0 + d_roll, z0, "div_right", True))
     assert abs(reference) > 2.0e-5
     assert change == pytest.approx(reference, abs=2.0e-6)
+
+
+class _ShiftedRail:
+    """A track whose rail line ``line`` stands ``d`` [m] to the left (global Y) of its nominal place, every other
+    rail at its own: one coordinate q = d moves that line's points sideways."""
+
+    moves = True
+    n_coordinates = 1
+
+    def __init__(self, line_names, line):
+        self.line_names = tuple(line_names)
+        self._line = self.line_names.index(line)
+
+    def point_rows(self, points):
+        rows = np.zeros((points.x.size, 3, 1))
+        rows[points.line == self._line, 1, 0] = 1.0
+        return rows
+
+    def head_displacement(self, points, q, q_t):
+        return (self.point_rows(points) @ q)
+
+    def displacement(self, rows, q, q_t):
+        return rows @ q, rows @ q_t
+
+    def loads(self, rows, forces):
+        return np.einsum("nim,ni->m", rows, forces)
+
+
+@pytest.mark.parametrize("d", [-1.0e-3, 1.0e-3])
+def test_each_rail_is_looked_up_at_the_wheel_displacement_relative_to_it(setup, d):
+    """A switch blade deflected sideways by d relative to its stock rail (as under a flange force) moves only the
+    blade's contact points: they are the tabulated points at y - d (the wheel's position relative to the blade),
+    while the stock rail's stay at y. Reference: the tables' own look-up at those displacements (paper Section 4:
+    the geometry is that of the wheel relative to the displaced rail). A mean shift for the side would put both
+    rails' points at one displacement."""
+    layout, tables, _, _, _ = setup
+    names = ("div_left", "main_right", "div_right", "nose_main", "nose_div", "check_div")
+    law = WheelRailContact(layout, tables, _ShiftedRail(names, "div_right"), ContactParameters())
+    y_c, heading = layout.route_centre("diverging", np.array([X]))
+    t = np.array([np.cos(heading[0]), np.sin(heading[0]), 0.0])
+    position = np.array([[X, y_c[0] + Y / np.cos(heading[0]), law.r0]])
+    R = rotation_matrices(np.array([[0.0, 0.0, heading[0]]]))
+    law.evaluate(position, R, 16.0 * t[None, :], np.array([[0.0, 16.0 / law.r0, 0.0]]) @ R[0].T,
+                 np.array([d]), np.zeros(1), keep=True)
+    got = law.last.y_wheel[0, RIGHT]
+    lines = np.array(tables.slot_lines[RIGHT])
+    d_track = d * np.cos(heading[0])  # the shift in the track frame's lateral axis
+    for line, y_ref in (("main_right", Y), ("div_right", Y - d_track)):
+        ref = tables.lookup(np.array([X]), np.array([y_ref])).y_wheel[0, RIGHT]
+        slots = (lines == line) & np.isfinite(ref)
+        assert slots.any()
+        np.testing.assert_allclose(got[slots], ref[slots], atol=1e-9)
+    # the blade's points did move: the two look-ups differ there
+    moved = tables.lookup(np.array([X]), np.array([Y - d_track])).y_wheel[0, RIGHT][lines == "div_right"]
+    still = tables.lookup(np.array([X]), np.array([Y])).y_wheel[0, RIGHT][lines == "div_right"]
+    assert np.nanmax(np.abs(moved - still)) > 1e-4
