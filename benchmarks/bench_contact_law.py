@@ -1,10 +1,14 @@
 """Benchmark: one evaluation of all contacts of the bogie (table look-up, normal forces, FASTSIM, check rail).
 
-Usage: python benchmarks/bench_contact_law.py [--modes 0 100 500]
+Usage: python benchmarks/bench_contact_law.py [--modes 0 100 500] [--breakdown]
 
 Two wheelsets at three places of the diverging route (plain track, switch panel with two-point contact, crossing
 with the check rail), rigid track (``--modes 0``) or the modal track with M modes. Prints microseconds per call: the best of 10 batches
-(and their median), since a shared machine only ever slows a batch down.
+(and their median), since a shared machine only ever slows a batch down, by the process CPU clock (on a shared
+machine wall time also counts the waits for a core). With ``--breakdown`` it also times, inside the same
+evaluations, the calls into the contact package (route-table look-up, Hertz/linear normal law, Kalker
+coefficients, FASTSIM, check rail): the part of the cost that is contact mechanics rather than the model's
+kinematics, frames and load mapping.
 """
 from __future__ import annotations
 
@@ -13,6 +17,7 @@ import time
 
 import numpy as np
 
+import models.wheel_rail as wheel_rail
 from contact.route_tables import route_tables
 from models.scenario import ContactParameters
 from models.track import ModalTrack, RigidTrack
@@ -21,12 +26,53 @@ from turnout_fe.layout import TurnoutLayout
 from turnout_fe.modal import build_modal_model
 
 LINES = ("div_left", "main_right", "div_right", "nose_main", "nose_div", "check_div")
+#: The contact package's time-loop entries that the law calls (module-level names in models.wheel_rail).
+KERNELS = ("fastsim_kernel", "kalker_kernel", "normal_force_hertz_kernel", "normal_force_linear_kernel",
+           "check_rail_force_kernel")
+
+
+class _Timed:
+    """Wraps a function and adds the wall time of its calls to ``spent`` [s]."""
+
+    spent = 0.0
+
+    def __init__(self, function):
+        self.function = function
+
+    def __call__(self, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return self.function(*args, **kwargs)
+        finally:
+            _Timed.spent += time.perf_counter() - t0
+
+
+def contact_package_share(law, arguments, calls: int) -> float:
+    """Microseconds per evaluation spent in the contact package's calls (best of 10 batches)."""
+    originals = {name: getattr(wheel_rail, name) for name in KERNELS}
+    lookup = law.tables.lookup_packed
+    try:
+        for name, function in originals.items():
+            setattr(wheel_rail, name, _Timed(function))
+        law.tables.__dict__["lookup_packed"] = _Timed(lookup)
+        batches = []
+        for _ in range(10):
+            _Timed.spent = 0.0
+            for _ in range(calls // 10):
+                law.evaluate(*arguments)
+            batches.append(_Timed.spent / (calls // 10) * 1e6)
+    finally:
+        for name, function in originals.items():
+            setattr(wheel_rail, name, function)
+        del law.tables.__dict__["lookup_packed"]
+    return min(batches)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--modes", type=int, nargs="+", default=[0, 100, 500])
     parser.add_argument("--calls", type=int, default=2000)
+    parser.add_argument("--breakdown", action="store_true", help="also time the contact package's calls")
     args = parser.parse_args()
     layout = TurnoutLayout()
     tables = route_tables("diverging")
@@ -44,12 +90,14 @@ def main() -> None:
             # best of several batches: the machine is shared, and the least disturbed batch is the cost itself
             batches = []
             for _ in range(10):
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 for _ in range(args.calls // 10):
                     law.evaluate(pos, R, v, w, q, q)
-                batches.append((time.perf_counter() - t0) / (args.calls // 10) * 1e6)
+                batches.append((time.process_time() - t0) / (args.calls // 10) * 1e6)
             print(f"modes {m:4d}  X = {x:6.1f} m  contact points {n_contacts:2d}  "
-                  f"{min(batches):7.1f} us per evaluation (best batch; median {np.median(batches):7.1f} us)")
+                  f"{min(batches):7.1f} us per evaluation (best batch; median {np.median(batches):7.1f} us)"
+                  + (f"; contact package {contact_package_share(law, (pos, R, v, w, q, q), args.calls):6.1f} us"
+                     if args.breakdown else ""))
 
 
 if __name__ == "__main__":
