@@ -444,6 +444,8 @@ def run(scenario: Scenario | None = None, *, progress: bool = False) -> Simulati
         statistics["creep_solves"] = contact.creep_solves
         statistics["fastsim_iterations_per_creep_solve"] = contact.creep_iterations / contact.creep_solves
         statistics["creep_solves_unconverged"] = contact.creep_unconverged
+    if getattr(contact.track, "soh_modes", None) is not None:
+        statistics["soh_modes"] = int(contact.track.soh_modes.sum())  # the rest are advanced by FOH
     return SimulationResult(
         **arrays,
         statistics=json.dumps(statistics),

@@ -240,6 +240,10 @@ class ModalTrack:
         return _generalised_loads(rows, forces)
 
 
+#: Largest |lambda| h of a mode that the second-order hold advances (FOH above; see :class:`HoldTrack`).
+SOH_MAX_LAMBDA_H = 1.0
+
+
 class HoldTrack(ModalTrack):
     """Track modes advanced outside Exudyn by the exact first- or second-order-hold propagators (paper Eq. 13).
 
@@ -253,7 +257,11 @@ class HoldTrack(ModalTrack):
     the evaluation at the final state when results are recorded) gives g_{k+1}; :meth:`begin_step`, called before
     the next step, commits q_{k+1}.
 
-    SOH needs g_{k-1}: on the first step it falls back to FOH (the hold through g_k and g_{k+1}).
+    SOH needs g_{k-1}: on the first step it falls back to FOH (the hold through g_k and g_{k+1}). It is applied to
+    the modes with |lambda| h <= :data:`SOH_MAX_LAMBDA_H` only, FOH to the rest: on a mode the step does not
+    resolve, the quadratic through g_{k-1} enters explicitly with a large weight, and with 2000 modes (|lambda| h up
+    to 1.53 at h = 2e-4 s) SOH on every mode let the outer wheel bounce between 0 and 264 kN in the closure panel
+    (96.7-105.2 kN with this split, as with FOH).
 
     Parameters
     ----------
@@ -280,6 +288,7 @@ class HoldTrack(ModalTrack):
         self._foss = foss
         self._lam = foss.eigenvalues
         self._prop = foss.hold_propagator(order)
+        self.soh_modes = np.abs(self._lam) * self.h <= SOH_MAX_LAMBDA_H if order == "soh" else None
         self.q = np.zeros(self.n_modes, complex)
         self.g_k = np.zeros(self.n_modes)
         self.g_prev: np.ndarray | None = None
@@ -325,12 +334,15 @@ class HoldTrack(ModalTrack):
         if theta == 0.0:
             q_free, w_next = self.q, np.zeros(self.n_modes, complex)
         else:
-            soh = self.order == "soh" and self.g_prev is not None
-            w = self._prop.weights(theta * self.h, self.h if soh else None, order="soh" if soh else "foh")
-            q_free = w.transition * self.q + w.current * self.g_k
-            if soh:
-                q_free = q_free + w.previous * self.g_prev
-            w_next = np.asarray(w.next)
+            w = self._prop.weights(theta * self.h, order="foh")
+            current, w_next = w.current, np.asarray(w.next)
+            q_free = w.transition * self.q
+            if self.order == "soh" and self.g_prev is not None:
+                s = self._prop.weights(theta * self.h, self.h, order="soh")
+                use = self.soh_modes
+                current, w_next = np.where(use, s.current, current), np.where(use, s.next, w_next)
+                q_free = q_free + np.where(use, s.previous, 0.0) * self.g_prev
+            q_free = q_free + current * self.g_k
         out = (q_free, w_next, 2.0 * q_free.real, 2.0 * (self._lam * q_free).real, 2.0 * w_next.real,
                2.0 * (self._lam * w_next).real)
         self._free_cache[theta] = out

@@ -69,3 +69,28 @@ def test_head_rows_are_exact_at_nodes_and_close_between_them(modal):
     assert np.abs(track.head_rows(mid)[:, :, 0] - exact).max() < 0.02 * np.abs(exact).max()
     with pytest.raises(ValueError, match="offsets"):
         track.head_rows(RailPoints(np.full(4, 1), nodes, off + [0.0, 0.01, 0.0]))
+
+
+def test_soh_track_advances_unresolved_modes_by_foh(modal):
+    """HoldTrack(order="soh"): modes with |lambda| h <= SOH_MAX_LAMBDA_H follow the second-order hold, the others
+    the first-order hold. Reference: the hold propagators of turnout_fe.hold (checked against the SDOF closed forms
+    in tests/turnout_fe), applied mode by mode to the same state and loads."""
+    from models.track import SOH_MAX_LAMBDA_H, HoldTrack
+
+    h = 2.0e-3  # [s] a long step, so that the coarse model's 40 modes fall on both sides of the limit
+    track = HoldTrack(modal, LINES, "soh", h)
+    resolved = np.abs(track._lam) * h <= SOH_MAX_LAMBDA_H
+    assert resolved.any() and not resolved.all()
+    rng = np.random.default_rng(5)
+    track.q = rng.normal(size=modal.n_modes) + 1j * rng.normal(size=modal.n_modes)
+    track.g_prev, track.g_k = rng.normal(size=(2, modal.n_modes))
+    track.set_time(h)  # the end stage, theta = 1
+    q_free, w_next = track._free(1.0)
+    foss = modal.foss()
+    soh = foss.hold_propagator("soh").weights(h, h, order="soh")
+    foh = foss.hold_propagator("foh").weights(h, order="foh")
+    expect_soh = soh.transition * track.q + soh.previous * track.g_prev + soh.current * track.g_k
+    expect_foh = foh.transition * track.q + foh.current * track.g_k
+    np.testing.assert_allclose(q_free[resolved], expect_soh[resolved], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(q_free[~resolved], expect_foh[~resolved], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(w_next, np.where(resolved, soh.next, foh.next), rtol=1e-12, atol=0)
