@@ -60,7 +60,7 @@ _F = {name: f for f, name in enumerate(POINT_FIELDS)}
 #: Shift [m] between the stations of successive rail lines in the joint search (longer than any line).
 _LINE_KEY = 1.0e4
 #: Creep forces against a hold track's velocity compliance (:meth:`WheelRailContact._creep_with_rail_yield`):
-#: tolerance on the change of each creep force between iterations [N], and the most FASTSIM calls per solve.
+#: tolerance on the bound of each creep force's change by the next step [N], and the most FASTSIM calls per solve.
 CREEP_TOLERANCE = 1.0
 CREEP_MAX_ITERATIONS = 8
 
@@ -371,7 +371,7 @@ class WheelRailContact:
         ``exists`` (n_ws, n_lines): :meth:`RailLineGeometry.exists_at` of the wheelsets' stations; a rail line that
         does not exist there gets zero (none of its points is used)."""
         n_ws = X.size
-        line = np.where((X < self._x_split)[:, None], self._line_in_front[self._row_line], self._row_line)
+        line = self._running_line(self._row_line[None, :], X[:, None])  # (n_ws, n_rows)
         valid = exists[np.arange(n_ws)[:, None], line]
         shift = np.zeros(line.shape)
         if not valid.any():
