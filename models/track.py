@@ -241,7 +241,7 @@ class ModalTrack:
 
 
 #: Largest |lambda| h of a mode that the second-order hold advances (FOH above; see :class:`HoldTrack`).
-SOH_MAX_LAMBDA_H = 1.0
+SOH_MAX_LAMBDA_H = 0.5
 
 
 class HoldTrack(ModalTrack):
@@ -260,8 +260,10 @@ class HoldTrack(ModalTrack):
     SOH needs g_{k-1}: on the first step it falls back to FOH (the hold through g_k and g_{k+1}). It is applied to
     the modes with |lambda| h <= :data:`SOH_MAX_LAMBDA_H` only, FOH to the rest: on a mode the step does not
     resolve, the quadratic through g_{k-1} enters explicitly with a large weight, and with 2000 modes (|lambda| h up
-    to 1.53 at h = 2e-4 s) SOH on every mode let the outer wheel bounce between 0 and 264 kN in the closure panel
-    (96.7-105.2 kN with this split, as with FOH).
+    to 1.53 at h = 2e-4 s) SOH on every mode let the outer wheel bounce between 0 and 264 kN in the closure panel.
+    With the limit at 1 that stopped, but the modes with 0.5 < |lambda| h <= 1 still biased SOH's closure-panel
+    curving with 2000 modes (lateral force 7.8 kN against FOH's 14.7 kN, mean over 28-40 m from a static start
+    at X = 17 m); with the limit at 0.5 SOH gives 14.8 kN.
 
     Parameters
     ----------

@@ -77,7 +77,7 @@ def test_soh_track_advances_unresolved_modes_by_foh(modal):
     in tests/turnout_fe), applied mode by mode to the same state and loads."""
     from models.track import SOH_MAX_LAMBDA_H, HoldTrack
 
-    h = 2.0e-3  # [s] a long step, so that the coarse model's 40 modes fall on both sides of the limit
+    h = 1.0e-3  # [s] a long step, so that the coarse model's 40 modes fall on both sides of the limit
     track = HoldTrack(modal, LINES, "soh", h)
     resolved = np.abs(track._lam) * h <= SOH_MAX_LAMBDA_H
     assert resolved.any() and not resolved.all()
