@@ -121,6 +121,8 @@ _SIDES = (1.0, -1.0)
 _SIDE_NAMES = ("left", "right")
 # Vertical gaps exceed normal gaps by 1/cos(gamma); 5x covers gamma < 78 deg.
 _VERTICAL_GAP_FACTOR = 5.0
+#: Steps of the continuation of a contact point from its rigid state to the nominal one (:func:`nominal_geometry`).
+NOMINAL_STEPS = 8
 
 
 class OutOfTableRange(ValueError):
@@ -711,7 +713,8 @@ def _rail_eval(rail, s):
 
 
 def _refine(side, rail, u0, s0, y, roll, z):
-    """Closest point pairs from initial guesses (Newton on two conditions).
+    """Closest point pairs from initial guesses (Newton on two conditions); returns u, s and whether each pair
+    converged within 2 mm of its guess (where not, u, s are the guesses).
 
     Conditions: wheel and rail tangents parallel, and the distance vector
     normal to the rail.  Unlike the two stationarity conditions of the
@@ -744,7 +747,7 @@ def _refine(side, rail, u0, s0, y, roll, z):
         if converged.all():
             break
     ok = converged & (np.abs(u - u0) < 2e-3) & (u > 0) & (u < lw) & (s > 0) & (s < lr)
-    return np.where(ok, u, u0), np.where(ok, s, s0)
+    return np.where(ok, u, u0), np.where(ok, s, s0), ok
 
 
 def _contact_properties(side, rail, u, s, y, roll, z):
@@ -871,7 +874,7 @@ def contact_table(wheelset, track_section, y_grid=DEFAULT_Y_GRID, *, gap_thresho
             a = side.sigma * rr
             Y0, _ = side.place(side.Yo[w], side.Zb[w], *side.trace(side.slope[w], a), yy, a, zz)
             s0 = rail.parameter(Y0)
-            u, s = _refine(side, rail, u0, s0, yy, rr, zz)
+            u, s, _ = _refine(side, rail, u0, s0, yy, rr, zz)
             props = _contact_properties(side, rail, u, s, yy, rr, zz)
             props["row"] = idx[r]
             props["rail"] = np.full(sel.size, j)
@@ -957,3 +960,148 @@ def _assemble(y, solved, roll, z, back_y, back_z, edge, found, gap_threshold, wh
         rail_index=rail_index, **arrays, gap_threshold=float(gap_threshold),
         wheel_names=(wheelset.left.name, wheelset.right.name), rail_names=rail_names, yaw=float(yaw),
     )
+
+
+def extrapolated_nominal_gap(gap, contact_angle, y_contact, z_contact, sigma, y, roll, z, rolling_radius):
+    """Gap [m] of a wheel point at nominal height and zero roll, to first order from its gap at state (y, roll, z).
+
+    A height change dz and a roll change dphi move the wheel point rigidly by (0, -dphi r_z, dz + dphi arm) in track
+    axes (arm: its lateral distance from the wheelset centre, r_z < 0 its height above the axle centre), which
+    closes the gap along the contact normal n = (0, -sigma sin gamma, cos gamma) by that motion's component along
+    n; hence g_0 = g - z n_z - phi (arm n_z - r_z n_y). The lateral part -dphi r_z matters at a flange
+    (sin gamma ~ 0.9): 1 mrad of roll moves a flange point 0.48 mm sideways. All lengths in m, angles in rad;
+    sigma = +1 (left wheel) or -1 (right).
+    """
+    n_y = -sigma * np.sin(contact_angle)
+    n_z = np.cos(contact_angle)
+    arm = sigma * y_contact - y
+    r_z = z_contact - (rolling_radius + z)
+    return gap - z * n_z - roll * (arm * n_z - r_z * n_y)
+
+
+#: Fields of :func:`nominal_geometry`: the point's geometry where it was followed to, and its nominal gap.
+NOMINAL_FIELDS = ("y_wheel", "y_rail", "y_contact", "z_contact", "rolling_radius", "contact_angle", "A", "B",
+                  "x_contact", "gap_nominal")
+
+
+def nominal_geometry(wheelset, track_section, table):
+    """Each contact point of `table` followed to the wheelset's nominal height and zero roll: its geometry there and
+    its normal gap there, the nominal gap [m].
+
+    The rigid state of a table row (height z, roll phi) brings its first point into contact, and it can lie mm
+    from the nominal state: a flange on a low switch blade lifts the wheelset by up to 5 mm. A first-order
+    extrapolation of the gap over that distance (:func:`extrapolated_nominal_gap`) misses the point's slide along
+    the profiles, which is large where they nearly conform: on the curved blade the rigid state touches the flange
+    tip at 58 deg while at the nominal state the 70 deg flank overlaps the blade, and the extrapolated gap is
+    2.5 times the overlap (-2.81 against -1.12 mm). So each point is followed instead from its rigid state to the
+    nominal one in :data:`NOMINAL_STEPS` equal steps of (phi, z), its closest-point pair re-solved at each step
+    from the previous one. Where the pair is lost on the way (it reaches a conforming arc or a profile end), the
+    geometry is that of the last state it was found in and the gap is extrapolated from there.
+
+    Parameters
+    ----------
+    wheelset : Wheelset
+    track_section : TrackSection
+        The section `table` was computed on.
+    table : ContactTable
+        From :func:`contact_table` (any yaw).
+
+    Returns
+    -------
+    dict of ndarray (n_y, 2, n_points)
+        The fields :data:`NOMINAL_FIELDS` (as in :class:`ContactTable`, SI units), NaN where a point is absent.
+    """
+    out = {name: np.full(table.rail_index.shape, np.nan) for name in NOMINAL_FIELDS}
+    r0 = wheelset.rolling_radius
+    for k in range(2):
+        side = _WheelSide(wheelset, k, table.yaw)
+        # wheel-profile lateral coordinate -> curve parameter (the contour runs monotonically in y)
+        y_w = side.Yo - side.b
+        order = np.argsort(y_w)
+        for j, placement in enumerate(track_section.sides[k]):
+            row, q = np.nonzero(table.rail_index[:, k, :] == j)
+            if row.size == 0:
+                continue
+            rail = _RailGrid(placement)
+            y = table.y[row]
+            phi, z = table.roll[row], table.z[row]
+            u = np.interp(table.y_wheel[row, k, q], y_w[order], side.u[order])
+            s = rail.parameter(table.y_contact[row, k, q])
+            u, s, found = _refine(side, rail, u, s, y, phi, z)
+            last = np.ones(row.size)  # fraction of the rigid state at which each point was last found
+            for t in np.linspace(1.0, 0.0, NOMINAL_STEPS + 1)[1:]:
+                follow = np.flatnonzero(found)
+                if follow.size == 0:
+                    break
+                un, sn, ok = _refine(side, rail, u[follow], s[follow], y[follow], t * phi[follow], t * z[follow])
+                moved = follow[ok]
+                u[moved], s[moved], last[moved] = un[ok], sn[ok], t
+                found[follow[~ok]] = False
+            point = {name: getattr(table, name)[row, k, q] for name in _POINT_FIELDS}
+            moved = last < 1.0
+            if moved.any():
+                props = _contact_properties(side, rail, u[moved], s[moved], y[moved], last[moved] * phi[moved],
+                                            last[moved] * z[moved])
+                for name in _POINT_FIELDS:
+                    point[name][moved] = props[name]
+            phi_l, z_l = last * phi, last * z
+            point["gap_nominal"] = extrapolated_nominal_gap(point["gap"], point["contact_angle"], point["y_contact"],
+                                                            point["z_contact"], side.sigma, y, phi_l, z_l, r0)
+            for name in NOMINAL_FIELDS:
+                out[name][row, k, q] = point[name]
+    return out
+
+
+def nominal_points(wheelset, track_section, y_grid, *, gap_threshold=DEFAULT_GAP_THRESHOLD, yaw=0.0):
+    """Contact points of the wheelset at nominal height and zero roll: per wheel and rail, the local minima of the
+    signed gap between the placed profiles (where they overlap, the deepest points of each overlap).
+
+    The points of :func:`contact_table` are those of the rigid state, which can lie mm from the nominal state (see
+    :func:`nominal_geometry`); a point the loaded wheel presses near the nominal state need not be one of them. On a
+    curved switch blade, with the flange against the blade, the rigid state rides on the 70 deg flank while at the
+    nominal state the flange root overlaps the blade by 0.6 mm.
+
+    Parameters
+    ----------
+    wheelset, track_section, y_grid, yaw
+        As for :func:`contact_table`.
+    gap_threshold : float
+        Largest nominal gap of a returned point [m].
+
+    Returns
+    -------
+    dict of 1-D arrays over the points found
+        ``row`` (index into `y_grid`), ``side`` (0 left, 1 right), ``rail`` (index into the side's rails) and the
+        contact properties of :class:`ContactTable`'s points at the nominal state (``gap`` is then the nominal gap).
+    """
+    y = np.asarray(y_grid, dtype=float)
+    _check_yaw(yaw)
+    zero = np.zeros(y.size)
+    limit = _VERTICAL_GAP_FACTOR * gap_threshold + 1e-9
+    out = []
+    for k in range(2):
+        side = _WheelSide(wheelset, k, yaw)
+        for j, placement in enumerate(track_section.sides[k]):
+            rail = _RailGrid(placement)
+            g = _gaps(side, [rail], y, zero, zero)[0]
+            filled, valid = _fill_edges(g)
+            rows, w = [], []
+            for r in np.flatnonzero(np.any(valid & (g <= limit), axis=-1)):
+                peaks, _ = find_peaks(-filled[r], prominence=_MIN_PROMINENCE)
+                peaks = peaks[filled[r, peaks] <= limit]
+                rows.extend([r] * peaks.size)
+                w.extend(peaks.tolist())
+            if not rows:
+                continue
+            rows, w = np.array(rows), np.array(w)
+            yy, z0 = y[rows], np.zeros(rows.size)
+            Y0, _ = side.place(side.Yo[w], side.Zb[w], *side.trace(side.slope[w], 0.0), yy, 0.0, z0)
+            u, s, ok = _refine(side, rail, side.u[w], rail.parameter(Y0), yy, z0, z0)
+            props = _contact_properties(side, rail, u[ok], s[ok], yy[ok], z0[ok], z0[ok])
+            keep = props["gap"] <= gap_threshold
+            props = {name: v[keep] for name, v in props.items()}
+            props.update(row=rows[ok][keep], side=np.full(int(keep.sum()), k), rail=np.full(int(keep.sum()), j))
+            out.append(props)
+    if not out:
+        return {name: np.empty(0) for name in _POINT_FIELDS + ("row", "side", "rail", "u")}
+    return {name: np.concatenate([p[name] for p in out]) for name in out[0]}

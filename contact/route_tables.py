@@ -3,13 +3,21 @@
 At each of a set of stations X along the route, the rigid contact geometry of the wheelset on the local rail
 sections (:mod:`contact.turnout_sections`) is tabulated over the lateral wheelset displacement y
 (:func:`contact.geometry.contact_table`). The tables are re-slotted so that every contact point keeps a fixed slot
-along the whole route: slot ``2 r + p`` of a wheel is its contact point on the tread (``p = 0``) or in the flange
-zone (``p = 1``, see :data:`FLANGE_ZONE`) on the ``r``-th rail line the route meets on that side
-(:attr:`RouteContactTables.slot_lines`). A point is tabulated where its nominal gap (:func:`nominal_gap`: its gap
-with the wheelset at nominal height and zero roll) is at most :data:`ROUTE_GAP_THRESHOLD`, whatever its gap in the
-rigid state. Look-up interpolates linearly between stations and in y, as the paper does; a point that exists at only some of the four neighbouring table entries is interpolated over those and
-counted present if they carry at least half of the weight. Outside the span of the stations the track is plain
-(tangent or curved) and the nearest station is used; outside the y range :class:`OutOfTableRange` is raised,
+along the whole route: slot ``3 r + p`` of a wheel is its contact point on the tread (``p = 0``), the flange root
+(``p = 1``, see :data:`FLANGE_ZONE`) or the flange flank (``p = 2``, see :data:`FLANGE_FLANK`) on the ``r``-th rail
+line the route meets on that side (:attr:`RouteContactTables.slot_lines`). The points are those of the rigid contact
+state, followed to the nominal state (:func:`contact.geometry.nominal_geometry`), and those found at the nominal
+state (:func:`contact.geometry.nominal_points`), with their geometry there. A point is tabulated where its nominal
+gap (its gap with the wheelset at nominal height and zero roll) is at most :data:`ROUTE_GAP_THRESHOLD`, whatever its
+gap in the rigid state (``gap``, the rigid state's).
+
+Look-up interpolates linearly between stations and in y, as the paper does. A point that exists at only some of the
+four neighbouring table entries is interpolated over those and counts with the share of the weight they carry
+(``share``; the contact law scales the point's contact stiffness by it). So a point that enters or leaves the table,
+or a contact that jumps between two points (a flange root and flank across a conforming arc, a wing rail and a
+nose), changes the contact force continuously over one table cell instead of at its middle.
+
+Outside the span of the stations the track is plain (tangent or curved) and the nearest station is used; outside the y range :class:`OutOfTableRange` is raised,
 never extrapolated.
 
 Wheelset yaw is optional (``yaw_grid`` of :func:`build_route_tables`): by default the tables are those of the axle
@@ -27,7 +35,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from contact.geometry import OutOfTableRange, Wheelset, contact_table
+from contact.geometry import (OutOfTableRange, Wheelset, contact_table, extrapolated_nominal_gap, nominal_geometry,
+                              nominal_points)
 from contact.hertz import hertz_contact
 from contact.profiles import s1002_wheel
 from contact.turnout_sections import SIDES, TurnoutSections
@@ -39,13 +48,27 @@ POINT_FIELDS = GEOMETRY_FIELDS + ("gap_nominal", "a1", "b1", "C_H")
 #: table (a/b from 0.1 to 10). Conformal contacts (B <= 0, e.g. a flange root on a gauge corner) are not Hertzian;
 #: they are treated as the flattest Hertzian contact allowed.
 CURVATURE_RATIO_LIMIT = 30.0
-POINTS_PER_RAIL = 2
-#: Wheel-profile lateral coordinate [m] that separates the tread (sub-slot 0) from the flange zone (sub-slot 1):
+POINTS_PER_RAIL = 3
+#: Wheel-profile lateral coordinate [m] that separates the tread (sub-slot 0) from the flange root (sub-slot 1):
 #: -26 mm from the taping line, where the S1002 tread polynomial (section B) meets the flange root (section C).
 FLANGE_ZONE = -0.026
-TABLE_VERSION = "4"
-#: Largest nominal gap (:func:`nominal_gap`) of a tabulated point [m]: wider than the rigid-table default because
-#: rails of one side (stock rail and blade, wing rail and nose) deflect differently and can close gaps of this size.
+#: Wheel-profile lateral coordinate [m] that separates the flange root (sub-slot 1) from the flange flank and tip
+#: (sub-slot 2): the middle of S1002's 13 mm root arc (-35.0 to -38.3 mm). That arc conforms to the rails' 13 mm
+#: gauge corners, so no rigid contact point lies on it: the contact jumps across it between the root (up to about
+#: 35 deg) and the 70 deg flank, at a lateral position that moves along a curved blade. With both in one slot the
+#: look-up interpolated between the two branches (a 50 deg point with a nominal gap 0.5 mm off) wherever its four
+#: entries straddled the jump; in separate slots each point keeps its own geometry.
+FLANGE_FLANK = -0.0365
+#: Nominal gap [m] by which a point found at the nominal state (:func:`contact.geometry.nominal_points`) must lie
+#: deeper than the rigid-state point of its slot to replace it (the two differ by up to ~1 um where they are one).
+NOMINAL_MARGIN = 1.0e-5
+#: Smallest share of the interpolation weight that makes a point present in a look-up.
+SHARE_FLOOR = 1.0e-6
+#: Cache key of the tables' format and method: raise it when either changes.
+TABLE_VERSION = "8"
+#: Largest nominal gap (:func:`contact.geometry.nominal_geometry`) of a tabulated point [m]: wider than the
+#: rigid-table default because rails of one side (stock rail and blade, wing rail and nose) deflect differently
+#: and can close gaps of this size.
 ROUTE_GAP_THRESHOLD = 2.0e-3
 #: Largest rigid-state gap of a candidate point [m]. Where a flange takes the wheel from the tread (two-point
 #: contact), the rigid state lifts the wheel onto the flange by up to ~3 mm per mm of y, and the tread point, which
@@ -121,8 +144,9 @@ class RouteContactTables:
     y_wheel, y_rail, y_contact, z_contact, rolling_radius, contact_angle, gap, A, B : ndarray (n_st, n_y, 2, n_slots)
         As in :class:`contact.geometry.ContactTable` (side frame, SI units), NaN where absent.
     gap_nominal : ndarray (n_st, n_y, 2, n_slots)
-        Normal gap of the point with the wheelset at its nominal height and zero roll [m], to first order in the
-        rigid state's height and roll (:func:`nominal_gap`); the contact law's reference, NaN where absent.
+        Normal gap of the point with the wheelset at its nominal height and zero roll [m], the point followed from
+        the rigid state to the nominal one (:func:`contact.geometry.nominal_geometry`); the contact law's reference,
+        NaN where absent.
     a1, b1 : ndarray (n_st, n_y, 2, n_slots)
         Hertz semi-axes under a unit normal force [m N^-1/3]: a = a1 N^(1/3) (rolling direction), b = b1 N^(1/3).
     C_H : ndarray (n_st, n_y, 2, n_slots)
@@ -198,7 +222,8 @@ class RouteContactTables:
     def lookup(self, x: np.ndarray, y: np.ndarray, yaw: np.ndarray | None = None) -> "ContactLookup":
         """Interpolated geometry for wheelsets at stations x [m], lateral displacements y [m] and yaw angles [rad].
 
-        Point fields are NaN where a point is absent.
+        Point fields are NaN where a point is absent; ``share`` is the share of the interpolation weight that the
+        table entries holding a point carry (1 where all four hold it, 0 where none).
 
         Parameters
         ----------
@@ -220,7 +245,7 @@ class RouteContactTables:
         if self.yaw is None:
             points["x_contact"] = np.where(p.present, 0.0, np.nan)
         return ContactLookup(roll=p.roll, z=p.z, flange_back_y=p.flange_back_y, check_face=p.check_face,
-                             present=p.present, **points)
+                             present=p.present, share=np.where(p.present, p.share, 0.0), **points)
 
     def lookup_packed(self, x: np.ndarray, y: np.ndarray, yaw: np.ndarray | None = None) -> "PackedLookup":
         """As :meth:`lookup` (same arguments and errors), with the point fields in one array: the time-loop form,
@@ -273,11 +298,12 @@ class RouteContactTables:
         face_weight = acc[:, 5:7]
         check_face = np.where(face_weight >= 0.5, acc[:, 7:9] / np.maximum(face_weight, 0.5), np.nan)
         weight = acc[:, 9:9 + n_p]
-        present = weight >= 0.5
-        # (absent points may hold anything: dividing them by the floor 0.5 spares a select)
-        values = acc[:, 9 + n_p:].reshape(n, -1, n_p) / np.maximum(weight, 0.5)[:, None]
+        present = weight > SHARE_FLOOR
+        # (absent points may hold anything: dividing them by the floor spares a select)
+        values = acc[:, 9 + n_p:].reshape(n, -1, n_p) / np.maximum(weight, SHARE_FLOOR)[:, None]
         return PackedLookup(roll=acc[:, 1], z=acc[:, 2], flange_back_y=acc[:, 3:5], check_face=check_face,
-                            present=present.reshape(n, 2, n_s), values=values.reshape(n, -1, 2, n_s))
+                            present=present.reshape(n, 2, n_s), values=values.reshape(n, -1, 2, n_s),
+                            share=np.minimum(weight, 1.0).reshape(n, 2, n_s))
 
     @cached_property
     def _station_steps(self) -> np.ndarray:
@@ -364,9 +390,10 @@ class RouteContactTables:
 class PackedLookup(NamedTuple):
     """Interpolated contact geometry of n wheelsets with the point fields packed (see :meth:`RouteContactTables.lookup_packed`).
 
-    Arrays: roll [rad], z [m] (n,); flange_back_y, check_face [m] (n, 2); present (n, 2, n_slots);
+    Arrays: roll [rad], z [m] (n,); flange_back_y, check_face [m] (n, 2); present, share (n, 2, n_slots);
     values (n, n_fields, 2, n_slots), field f being ``POINT_FIELDS[f]`` in SI units, followed by ``x_contact``
-    for tables with a yaw grid. Values of absent points are meaningless (not NaN): select them with ``present``.
+    for tables with a yaw grid. Values and shares of absent points are meaningless (not NaN, not 0): select them
+    with ``present``.
     """
 
     roll: np.ndarray
@@ -375,14 +402,15 @@ class PackedLookup(NamedTuple):
     check_face: np.ndarray
     present: np.ndarray
     values: np.ndarray
+    share: np.ndarray
 
 
 @dataclass(frozen=True)
 class ContactLookup:
     """Interpolated contact geometry of n wheelsets (see :class:`RouteContactTables` for the fields).
 
-    Arrays: roll, z (n,); flange_back_y, check_face (n, 2); present and the point fields (n, 2, n_slots), among them
-    the lead ``x_contact`` [m] (zero from axle-plane tables).
+    Arrays: roll, z (n,); flange_back_y, check_face (n, 2); present, share and the point fields (n, 2, n_slots),
+    among them the lead ``x_contact`` [m] (zero from axle-plane tables).
     """
 
     roll: np.ndarray
@@ -390,6 +418,7 @@ class ContactLookup:
     flange_back_y: np.ndarray
     check_face: np.ndarray
     present: np.ndarray
+    share: np.ndarray
     y_wheel: np.ndarray
     y_rail: np.ndarray
     y_contact: np.ndarray
@@ -482,61 +511,64 @@ def _tabulate(sections: TurnoutSections, route: str, wheelset: Wheelset, station
     out["roll"] = np.full((n_st, n_y), np.nan)
     out["z"] = np.full((n_st, n_y), np.nan)
     out["flange_back_y"] = np.full((n_st, n_y, 2), np.nan)
-    present = out["present"]
+    r0 = wheelset.rolling_radius
     for s, x in enumerate(stations):
         section, rails = sections.track_section(route, float(x))
         table = contact_table(wheelset, section, y, gap_threshold=CANDIDATE_GAP, yaw=yaw)
-        g0 = nominal_gap(table, wheelset.rolling_radius)
+        followed = nominal_geometry(wheelset, section, table)
         out["solved"][s], out["roll"][s], out["z"][s] = table.solved, table.roll, table.z
         out["flange_back_y"][s] = table.flange_back_y
         for k, side in enumerate(SIDES):
             for r, line in enumerate(rails[side]):
                 base = slot_lines[k].index(line)
                 for q in range(table.n_points):
-                    rows = np.flatnonzero((table.rail_index[:, k, q] == r) & (g0[:, k, q] <= ROUTE_GAP_THRESHOLD))
-                    sub = base + (table.y_wheel[rows, k, q] < FLANGE_ZONE).astype(int)
-                    # Two points of one rail in one zone (rare): keep the one with the smaller nominal gap.
-                    better = ~present[s, rows, k, sub] | (g0[rows, k, q] < out["gap_nominal"][s, rows, k, sub])
-                    rows, sub = rows[better], sub[better]
-                    present[s, rows, k, sub] = True
-                    for name in names:
-                        field = g0 if name == "gap_nominal" else getattr(table, name)
-                        out[name][s, rows, k, sub] = field[rows, k, q]
+                    rows = np.flatnonzero(table.rail_index[:, k, q] == r)
+                    fields = {name: followed[name][rows, k, q] for name in names if name not in ("gap", "gap_nominal")}
+                    fields["gap"] = table.gap[rows, k, q]
+                    _place(out, s, k, base, rows, followed["gap_nominal"][rows, k, q], fields)
+        # Points the loaded wheel presses near the nominal state that the rigid state does not touch (a flange
+        # root under a flank contact); their rigid-state gap is the nominal one carried back to first order. Where
+        # a rigid-state point holds the slot they are mostly that same point, found again: it keeps the slot
+        # unless the nominal one lies deeper by more than NOMINAL_MARGIN.
+        nominal = nominal_points(wheelset, section, y, gap_threshold=ROUTE_GAP_THRESHOLD, yaw=yaw)
+        rows = nominal["row"]
+        solved = table.solved[rows]
+        sigma = np.where(nominal["side"] == 0, 1.0, -1.0)
+        g_n = nominal["gap"]
+        lift = g_n - extrapolated_nominal_gap(g_n, nominal["contact_angle"], nominal["y_contact"],
+                                              nominal["z_contact"], sigma, y[rows], table.roll[rows], table.z[rows],
+                                              r0)
+        for k, side in enumerate(SIDES):
+            for r, line in enumerate(rails[side]):
+                sel = np.flatnonzero((nominal["side"] == k) & (nominal["rail"] == r) & solved)
+                fields = {name: nominal[name][sel] for name in names if name != "gap_nominal"}
+                fields["gap"] = g_n[sel] + lift[sel]
+                _place(out, s, k, slot_lines[k].index(line), rows[sel], g_n[sel], fields, NOMINAL_MARGIN)
     return out
 
 
-def nominal_gap(table, rolling_radius: float) -> np.ndarray:
-    """Normal gap of each contact point with the wheelset at nominal height and zero roll [m] (NaN where absent).
-
-    The rigid state (height z, roll phi) of a table row brings its first point into contact; every other point
-    and every other wheelset state is measured from it. The wheel point moves rigidly with the wheelset: a height
-    change dz and a roll change dphi about the axle move it by (0, -dphi r_z, dz + dphi arm) in track axes (arm:
-    its lateral distance from the wheelset centre, r_z < 0 its height above the axle centre), which closes the gap
-    along the contact normal n = (0, -sigma sin gamma, cos gamma) by that motion's component along n. Hence
-
-        g_0 = g - z n_z - phi (arm n_z - r_z n_y)
-
-    and the contact law takes delta = -g_0 + (rail motion) . n - z_w n_z - phi_w (arm n_z - r_z n_y) for the
-    wheelset at (z_w, phi_w). Unlike g, z and phi, which change abruptly where the rigid contact jumps between tread
-    and flange, g_0 varies smoothly with y and X, so the look-up can interpolate it over whichever stations hold
-    the point. The lateral part -dphi r_z matters at a flange (sin gamma ~ 0.9): 1 mrad of roll moves a flange
-    point 0.48 mm sideways.
-
-    Parameters
-    ----------
-    table : contact.geometry.ContactTable
-    rolling_radius : float
-        Nominal rolling radius r0 of the wheelset [m]: the axle centre lies r0 + z above the top of rail.
-    """
-    sigma = np.array([1.0, -1.0])[None, :, None]
-    y = table.y[:, None, None]
-    z = table.z[:, None, None]
-    roll = table.roll[:, None, None]
-    n_y = -sigma * np.sin(table.contact_angle)
-    n_z = np.cos(table.contact_angle)
-    arm = sigma * table.y_contact - y
-    r_z = table.z_contact - (rolling_radius + z)
-    return table.gap - z * n_z - roll * (arm * n_z - r_z * n_y)
+def _place(out: dict, s: int, k: int, base: int, rows: np.ndarray, g0: np.ndarray, fields: dict,
+           margin: float = 0.0) -> None:
+    """Enter contact points of one rail (table rows `rows` of station s, wheel k, nominal gaps g0 [m], geometry
+    `fields`) into the rail's tread, root or flank slot (from slot `base`) by their wheel coordinate, where their
+    nominal gap is at most :data:`ROUTE_GAP_THRESHOLD`. Two points of one rail in one slot keep the one with the
+    smaller nominal gap; a point already there stays unless the new one's is smaller by more than `margin` [m]."""
+    keep = g0 <= ROUTE_GAP_THRESHOLD
+    rows, g0, fields = rows[keep], g0[keep], {name: v[keep] for name, v in fields.items()}
+    y_w = fields["y_wheel"]
+    sub = base + (y_w < FLANGE_ZONE).astype(int) + (y_w < FLANGE_FLANK).astype(int)
+    # the smallest gap of each (row, slot) first, then drop the rest of that key
+    order = np.lexsort((g0, sub, rows))
+    first = np.ones(order.size, bool)
+    first[1:] = (np.diff(rows[order]) != 0) | (np.diff(sub[order]) != 0)
+    pick = order[first]
+    rows, sub = rows[pick], sub[pick]
+    better = ~out["present"][s, rows, k, sub] | (g0[pick] < out["gap_nominal"][s, rows, k, sub] - margin)
+    rows, sub, pick = rows[better], sub[better], pick[better]
+    out["present"][s, rows, k, sub] = True
+    out["gap_nominal"][s, rows, k, sub] = g0[pick]
+    for name, v in fields.items():
+        out[name][s, rows, k, sub] = v[pick]
 
 
 def default_table_cache() -> Path:
@@ -579,4 +611,4 @@ def route_tables(route: str, sections: TurnoutSections | None = None, cache_dir:
 
 
 __all__ = ["OutOfTableRange", "RouteContactTables", "ContactLookup", "PackedLookup", "POINT_FIELDS",
-           "GEOMETRY_FIELDS", "build_route_tables", "route_tables", "default_stations", "nominal_gap"]
+           "GEOMETRY_FIELDS", "build_route_tables", "route_tables", "default_stations"]

@@ -11,7 +11,7 @@ name                        shape                meaning
 ``yaw``                     (n, n_ws)            wheelset yaw relative to the route [rad]
 ``vertical_force``          (n, n_ws, 2)         total vertical contact force on each wheel (0 left, 1 right) [N]
 ``lateral_force``           (n, n_ws, 2)         total lateral contact force on each wheel, check rail included [N]
-``normal_force``            (n, n_ws, 2, S)      per contact slot (rail line x tread/flange, see ``slot_lines``)
+``normal_force``            (n, n_ws, 2, S)      per contact slot (rail line x tread/flange root/flank, ``slot_lines``)
 ``creep_force_x/_y``        (n, n_ws, 2, S)      FASTSIM creep forces in the contact plane [N]
 ``spin_moment``             (n, n_ws, 2, S)      [N m]
 ``xi``, ``eta``, ``phi``    (n, n_ws, 2, S)      creepages [-], [-], [1/m]

@@ -11,8 +11,9 @@ One call evaluates every contact of every wheel of the bogie:
    displacement and velocity there from the track model, and the normal deformation
    ``delta = -gap_0 + (u_rail - u_wheel) · n`` (Eqs. 27–28), ``u_wheel`` being the rigid motion of the wheel point
    (height, and roll about the axle) from the nominal wheelset state, where the point's gap is ``gap_0``
-   (:func:`contact.route_tables.nominal_gap`);
-4. normal force (linearised k_hertz, or Hertz C_H delta^1.5, Eq. 26), Hertz ellipse from the unit-load semi-axes,
+   (:func:`contact.geometry.nominal_geometry`);
+4. normal force (linearised k_hertz, or Hertz C_H delta^1.5, Eq. 26; either scaled by the point's share of the
+   look-up weight, see :mod:`contact.route_tables`), Hertz ellipse from the unit-load semi-axes,
    creepages from the relative velocity of wheel and rail at the contact point, FASTSIM creep forces and spin
    moment (Kalker 1982);
 5. the flange back against the check rail (Eqs. 29–31);
@@ -495,7 +496,7 @@ class WheelRailContact:
             u_r = u_rt = np.zeros((n_p, 3))
             u_back = np.zeros(n_c)
 
-        # Normal deformation from the nominal gap (contact.route_tables.nominal_gap): rail point motion minus the
+        # Normal deformation from the nominal gap (contact.geometry.nominal_geometry): rail point motion minus the
         # rigid motion of the wheel point from the nominal wheelset state (height, and roll about the axle, which
         # moves a point below the axle sideways as well as up). Measuring from the nominal state rather than from the
         # interpolated rigid state keeps delta continuous where that state jumps between tread and flange contact.
@@ -521,7 +522,11 @@ class WheelRailContact:
         lever = (side_y - (y_wp - u_lat_p)) * n_z - r_z * n_y
         delta = (-P[:, _F["gap_nominal"]] + (u_rt[:, 1] - u_lat_p) * n_y + (u_rt[:, 2] - z_wp) * n_z
                  - roll_p * lever)
-        C_H = P[:, _F["C_H"]] if c.normal_law == "hertz" else None
+        # A point held by only some of its four table entries is a spring of their share of the contact stiffness
+        # (contact.route_tables): the force then changes continuously where a point enters or leaves the table.
+        share = look.share[row_of[ws_i, k_i, s_i], k_i, s_i]
+        C_H = P[:, _F["C_H"]] * share if c.normal_law == "hertz" else None
+        k_p = c.k_hertz * share
         # Flange back against the check rail's guiding face (Eq. 30): the face moves with the check rail.
         delta_back = look.check_face[side_rows[cw, ck], ck] + sgn * (u_back - shift[cw, self._side_row[ck]]) - back
         compliance = getattr(track, "compliance", None)
@@ -543,7 +548,7 @@ class WheelRailContact:
             if R_n is not None:
                 Rn = (R_n @ n_g[:n_p, :, None])[:, :, 0]  # R n (n_p, 3); the check rails have no residual table
                 A[np.arange(n_p), np.arange(n_p)] += np.einsum("ni,ni->n", n_g[:n_p], Rn)
-            k = np.concatenate([np.full(n_p, c.k_hertz), np.full(n_c, c.check_rail.k_back)])
+            k = np.concatenate([k_p, np.full(n_c, c.check_rail.k_back)])
             C_all = None if C_H is None else np.concatenate([C_H, np.full(n_c, np.nan)])
             F_solved, d_solved = self._normal_solve(np.concatenate([delta, delta_back]), A, k, C_all)
             Fn, delta, delta_back = F_solved[:n_p], d_solved[:n_p], d_solved[n_p:]
@@ -553,7 +558,7 @@ class WheelRailContact:
             if Rn is not None:
                 u_r = u_r - Rn * Fn[:, None]
         else:
-            Fn = self._normal_law(delta, c.k_hertz, C_H)
+            Fn = self._normal_law(delta, k_p, C_H)
 
         # Creepages from the velocity of the wheel point over the rail point (track axes), for all contacts.
         vx, vy, vz = s_all[2, :, 0], s_all[2, :, 1], s_all[2, :, 2]

@@ -113,3 +113,56 @@ def test_other_elastic_constants_rescale_the_hertz_constants(tables):
     np.testing.assert_allclose(other.a1[ok], ratio ** (-1 / 3) * tables.a1[ok], rtol=1e-9)
     np.testing.assert_array_equal(other.gap, tables.gap)
     assert tables.with_material(tables.young_modulus, tables.poisson_ratio) is tables
+
+
+def test_lookup_on_the_curved_blade_never_blends_flange_root_and_flank(tables):
+    """On the curved blade (X = 5-7 m) the rigid contact jumps between the flange root (up to about 35 deg) and the
+    70 deg flank where the wheelset runs 6.2-6.7 mm to the right, a position that moves along the blade. Reference:
+    the rigid contact geometry itself (contact.geometry.contact_table, computed here between the stations), which
+    has no point on S1002's 13 mm root arc (wheel coordinate -35.0 to -38.3 mm, contact angles 36-69 deg), since
+    that arc conforms to the blade's gauge corner. The look-up must not make one by blending the two branches over
+    its four table entries: with both in one slot it returned 726 such points (561 at 40-57 deg) on this grid."""
+    from contact.geometry import Wheelset, contact_table
+    from contact.profiles import s1002_wheel
+    from contact.turnout_sections import TurnoutSections
+
+    y = np.linspace(-7.0e-3, -5.8e-3, 61)
+    sections = TurnoutSections()
+    wheelset = Wheelset.symmetric(s1002_wheel())
+    for x in (5.63, 5.81, 5.94):  # between stations
+        section, rails = sections.track_section("diverging", x)
+        rigid = contact_table(wheelset, section, y, gap_threshold=2.0e-3)
+        on_blade = rigid.rail_index[:, 1] == rails["right"].index("div_right")
+        y_w = rigid.y_wheel[:, 1][on_blade]
+        assert np.any(y_w < -0.0383) and np.any((y_w > -0.035) & (y_w < -0.030))  # both branches occur
+        assert not np.any((y_w > -0.0383) & (y_w < -0.0350))
+    X, Y = np.meshgrid(np.linspace(5.0, 7.0, 201), y)
+    look = tables.lookup(X.ravel(), Y.ravel())
+    blade = np.array(tables.slot_lines[1]) == "div_right"
+    y_w = look.y_wheel[:, 1][:, blade]
+    angle = np.degrees(look.contact_angle[:, 1][:, blade])
+    assert np.sum(np.isfinite(y_w)) > 10000
+    assert not np.any((y_w > -0.0383) & (y_w < -0.0350))
+    assert not np.any((angle > 40.0) & (angle < 57.0))
+
+
+def test_a_point_held_by_some_corners_counts_with_their_share_of_the_weight(tables):
+    """A point present at only some of the four table entries around (x, y) is interpolated over those, and its
+    share is the weight they carry, so that the contact law's force fades in and out over one cell. Reference:
+    the raw table entries and the bilinear weights, by hand."""
+    pattern = tables.present[1:, 1:] + 2 * tables.present[:-1, 1:] + 4 * tables.present[1:, :-1] \
+        + 8 * tables.present[:-1, :-1]
+    partial = np.argwhere((pattern > 0) & (pattern < 15))
+    assert partial.shape[0] > 100
+    for s, j, k, slot in partial[:: max(partial.shape[0] // 25, 1)]:
+        x0, x1 = tables.stations[s], tables.stations[s + 1]
+        y0, y1 = tables.y[j], tables.y[j + 1]
+        tx, ty = 0.37, 0.61
+        corners = [(s, j), (s + 1, j), (s, j + 1), (s + 1, j + 1)]
+        w = np.array([(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty])
+        held = np.array([tables.present[c + (k, slot)] for c in corners])
+        look = tables.lookup(np.array([x0 + tx * (x1 - x0)]), np.array([y0 + ty * (y1 - y0)]))
+        assert look.present[0, k, slot]
+        assert look.share[0, k, slot] == pytest.approx(w[held].sum(), rel=1e-12)
+        ref = sum(wi * tables.gap_nominal[c + (k, slot)] for wi, c, h in zip(w, corners, held) if h) / w[held].sum()
+        assert look.gap_nominal[0, k, slot] == pytest.approx(ref, rel=1e-9, abs=1e-15)

@@ -41,15 +41,19 @@ def setup():
     law = WheelRailContact(layout, tables, RigidTrack(("div_left", "main_right", "div_right", "nose_main", "nose_div",
                                                        "check_div")), ContactParameters())
     look = tables.lookup(np.array([X]), np.array([Y]))
-    slot = [j for j, n in enumerate(tables.slot_lines[RIGHT]) if n == "div_right"][1]
+    slot = [j for j, n in enumerate(tables.slot_lines[RIGHT]) if n == "div_right"][2]  # the blade's flank slot
     return layout, tables, law, look, slot
 
 
 def test_rigid_state_gives_minus_the_tabulated_gaps(setup):
+    """At the table's rigid state the law's deformations are minus the rigid-state gaps. The points' geometry is
+    that of the nominal state (contact.geometry.nominal_geometry), 0.26 mm above this rigid state, and the law is
+    affine in the wheelset's height and roll about it, so they agree to second order: within 2 um (0.8 um here,
+    for the flank point at 68 deg; a wrong sign or lever arm would be off by tenths of a mm)."""
     layout, tables, law, look, _ = setup
     delta = _deformation(law, layout, float(look.z[0]), float(look.roll[0]))
     present = look.present[0]
-    np.testing.assert_allclose(delta[present], -look.gap[0][present], atol=1e-9)
+    np.testing.assert_allclose(delta[present], -look.gap[0][present], atol=2e-6)
 
 
 @pytest.mark.parametrize("d_roll", [-0.2e-3, 0.2e-3])
@@ -118,7 +122,32 @@ def test_each_rail_is_looked_up_at_the_wheel_displacement_relative_to_it(setup, 
         slots = (lines == line) & np.isfinite(ref)
         assert slots.any()
         np.testing.assert_allclose(got[slots], ref[slots], atol=1e-9)
-    # the blade's points did move: the two look-ups differ there
-    moved = tables.lookup(np.array([X]), np.array([Y - d_track])).y_wheel[0, RIGHT][lines == "div_right"]
-    still = tables.lookup(np.array([X]), np.array([Y])).y_wheel[0, RIGHT][lines == "div_right"]
-    assert np.nanmax(np.abs(moved - still)) > 1e-4
+    # the blade's points did move: the two look-ups' nominal gaps differ there (by ~ d sin(68 deg))
+    moved = tables.lookup(np.array([X]), np.array([Y - d_track])).gap_nominal[0, RIGHT][lines == "div_right"]
+    still = tables.lookup(np.array([X]), np.array([Y])).gap_nominal[0, RIGHT][lines == "div_right"]
+    assert np.nanmax(np.abs(moved - still)) > 0.5 * abs(d)
+
+
+def test_contact_force_is_continuous_where_the_blade_contact_jumps_between_flange_root_and_flank(setup):
+    """On the curved blade (X = 5.8 m) the rigid contact jumps between the flange root and the 70 deg flank where
+    the wheelset runs 6.2-6.7 mm to the right (see tests/contact/test_route_tables.py). The normal forces of a
+    wheelset held at nominal height and roll while it moves across that range must still change continuously:
+    every point's deformation is affine in y within a table cell, so between samples 2 um apart the right wheel's
+    force may change by at most 2 um x (the points' stiffness, 1 GN/m each, x the cells' slopes of the
+    deformation, at most ~3), some 10 kN. A point that appears or vanishes at full stiffness in mid-cell jumps by
+    its whole force instead: with root and flank in separate slots, each present where its entries carry at least
+    half of the weight, the force jumped by 54 kN here (348 kN at X = 5.9 m)."""
+    layout, tables, law, _, _ = setup
+    forces = []
+    for y in np.arange(-6.9e-3, -6.2e-3, 2.0e-6):
+        y_c, heading = layout.route_centre("diverging", np.array([5.8]))
+        t = np.array([np.cos(heading[0]), np.sin(heading[0]), 0.0])
+        position = np.array([[5.8, y_c[0] + y / np.cos(heading[0]), law.r0]])
+        R = rotation_matrices(np.array([[0.0, 0.0, heading[0]]]))
+        V = 16.0
+        law.evaluate(position, R, V * t[None, :], np.array([[0.0, V / law.r0, 0.0]]) @ R[0].T, np.zeros(0),
+                     np.zeros(0), keep=True)
+        forces.append(np.nansum(law.last.normal_force[0, RIGHT]))
+    forces = np.array(forces)
+    assert forces.max() > 50.0e3  # the flange is pressed into the blade
+    assert np.max(np.abs(np.diff(forces))) < 10.0e3

@@ -16,6 +16,7 @@ exudyn = pytest.importorskip("exudyn")
 from models.run import run as simulate  # noqa: E402
 from models.scenario import Scenario  # noqa: E402
 from studies import convergence, foh_soh, report, simplified_track  # noqa: E402
+from turnout_fe.layout import TurnoutLayout  # noqa: E402
 from turnout_fe.modal import build_modal_model  # noqa: E402
 
 TINY = Scenario(track="rigid", start_x=-30.0, end_x=-29.5, record_every=20)  # 0.5 m on rigid tangent track
@@ -91,13 +92,22 @@ def test_force_peaks_in_the_crossing_exceed_the_steady_closure(conv):
     assert np.all((conv.unloaded_share[:, :, p_cr] >= 0.0) & (conv.unloaded_share[:, :, p_cr] <= 1.0))
 
 
-def test_closure_converged_crossing_not(conv):
+def test_closure_steady_and_converged_crossing_not(conv):
     # Paper: closure steady; "in the crossing panel, the calculated wheel-rail contact forces have not converged
     # when using 500 modes" -- here already between 10 and 100 modes the crossing's lateral peak changes by more
-    # than 5 % (the check-rail and nose impacts), while the closure peaks agree at 10 modes.
+    # than 5 % (the check-rail and nose impacts). The quick run starts in the closure curve with the bogie centred:
+    # its leading wheelset settles outward and strikes the rail with its flange at X = 38.7 m (26 kN lateral), a
+    # start transient that the 10-mode track rings after; over the last 2 m of the closure panel it curves steadily,
+    # and there the mean forces of 10 and 100 modes agree within 5 %.
+    steady = (40.0, TurnoutLayout().panel("closure").end)
     for s in conv.solvers:
-        for quantity in ("lateral force", "vertical force"):
-            assert conv.converged_count(s, "closure", quantity) == 10
+        means = []
+        for n in conv.mode_counts:
+            c = conv.curve(s, n)
+            sel = (c.position >= steady[0]) & (c.position <= steady[1])
+            means.append((c.lateral_force[sel].mean(), c.vertical_force[sel].mean()))
+        np.testing.assert_allclose(means[0], means[-1], rtol=0.05)
+        assert 10.0e3 < means[-1][0] < 25.0e3  # flange-guided curving in R 760 m at 60 km/h
         assert conv.converged_count(s, "crossing", "lateral force") == convergence.NOT_CONVERGED
         assert conv.converged_count(s, "switch", "lateral force") == convergence.NOT_REACHED
     assert "lateral force peak has not converged by M = 100" in convergence.crossing_answer(conv)
