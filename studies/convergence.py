@@ -187,9 +187,10 @@ class ConvergenceParams:
                         time_step=self.time_step, record_every=self.record_every)
 
 
-#: Quick mode: 10 and 100 modes from the end of the closure panel into the crossing. The start leaves 1.3 m for the
-#: start transient (the wheelset settling outward in the curve) before the last 5 m of the closure panel; 50 modes
-#: are left out because that truncation is unstable in the closure curve (see the README, "Known limitations").
+#: Quick mode: 10 and 100 modes from the end of the closure panel into the crossing. Started centred, the leading
+#: wheelset settles outward in the curve and strikes the rail with its flange at X = 38.7 m; from about 40 m it
+#: curves steadily to the end of the closure panel (42.1 m). Two mode counts keep it short (an earlier contact law
+#: made 50 modes unstable in the closure curve; see the README).
 QUICK = ConvergenceParams(mode_counts=(10, 100), solvers=("foh", "soh"), start_x=35.0, end_x=48.0)
 
 
