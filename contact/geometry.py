@@ -681,6 +681,17 @@ def _fill_edges(g):
     return np.take_along_axis(g, idx, axis=-1), valid
 
 
+def _gap_minima(filled, rows, limit):
+    """Local minima (row, wheel sample) of the gaps `filled` (n, n_w) in the given rows, at most `limit` [m]."""
+    out_r, out_w = [], []
+    for r in rows:
+        peaks, _ = find_peaks(-filled[r], prominence=_MIN_PROMINENCE)
+        peaks = peaks[filled[r, peaks] <= limit]
+        out_r.extend([r] * peaks.size)
+        out_w.extend(peaks.tolist())
+    return np.array(out_r, dtype=int), np.array(out_w, dtype=int)
+
+
 def _wheel_eval(side, u, y, roll, z):
     """Trace-line point of the wheel, tangents along the contour in the side frame and ``sin(theta)``.
 
@@ -847,13 +858,10 @@ def contact_table(wheelset, track_section, y_grid=DEFAULT_Y_GRID, *, gap_thresho
         limit = _VERTICAL_GAP_FACTOR * gap_threshold + 1e-9
         cand_row, cand_rail, cand_w = [], [], []
         for j in range(len(rails[k])):
-            low = np.flatnonzero(rail_min[j] <= limit)
-            for r in low:
-                peaks, _ = find_peaks(-filled[j, r], prominence=_MIN_PROMINENCE)
-                peaks = peaks[filled[j, r, peaks] <= limit]
-                cand_row.extend([r] * peaks.size)
-                cand_rail.extend([j] * peaks.size)
-                cand_w.extend(peaks.tolist())
+            r, w = _gap_minima(filled[j], np.flatnonzero(rail_min[j] <= limit), limit)
+            cand_row.extend(r.tolist())
+            cand_rail.extend([j] * r.size)
+            cand_w.extend(w.tolist())
         # The rigid contact itself is always a candidate (it may sit on an
         # edge, where it is no interior minimum).
         cand_row.extend(rows.tolist())
@@ -962,21 +970,22 @@ def _assemble(y, solved, roll, z, back_y, back_z, edge, found, gap_threshold, wh
     )
 
 
-def extrapolated_nominal_gap(gap, contact_angle, y_contact, z_contact, sigma, y, roll, z, rolling_radius):
-    """Gap [m] of a wheel point at nominal height and zero roll, to first order from its gap at state (y, roll, z).
+def rigid_motion_closure(contact_angle, y_contact, z_contact, sigma, y, roll, z, rolling_radius):
+    """Closure [m] of a wheel point's normal gap as the wheelset moves from nominal height and zero roll to the
+    state (y, roll, z): the gap there is the nominal gap minus this, to first order.
 
     A height change dz and a roll change dphi move the wheel point rigidly by (0, -dphi r_z, dz + dphi arm) in track
     axes (arm: its lateral distance from the wheelset centre, r_z < 0 its height above the axle centre), which
     closes the gap along the contact normal n = (0, -sigma sin gamma, cos gamma) by that motion's component along
-    n; hence g_0 = g - z n_z - phi (arm n_z - r_z n_y). The lateral part -dphi r_z matters at a flange
-    (sin gamma ~ 0.9): 1 mrad of roll moves a flange point 0.48 mm sideways. All lengths in m, angles in rad;
-    sigma = +1 (left wheel) or -1 (right).
+    n: z n_z + phi (arm n_z - r_z n_y). The lateral part -dphi r_z matters at a flange (sin gamma ~ 0.9): 1 mrad
+    of roll moves a flange point 0.48 mm sideways. All lengths in m, angles in rad; sigma = +1 (left wheel) or -1
+    (right).
     """
     n_y = -sigma * np.sin(contact_angle)
     n_z = np.cos(contact_angle)
     arm = sigma * y_contact - y
     r_z = z_contact - (rolling_radius + z)
-    return gap - z * n_z - roll * (arm * n_z - r_z * n_y)
+    return z * n_z + roll * (arm * n_z - r_z * n_y)
 
 
 #: Fields of :func:`nominal_geometry`: the point's geometry where it was followed to, and its nominal gap.
@@ -990,7 +999,7 @@ def nominal_geometry(wheelset, track_section, table):
 
     The rigid state of a table row (height z, roll phi) brings its first point into contact, and it can lie mm
     from the nominal state: a flange on a low switch blade lifts the wheelset by up to 5 mm. A first-order
-    extrapolation of the gap over that distance (:func:`extrapolated_nominal_gap`) misses the point's slide along
+    extrapolation of the gap over that distance (:func:`rigid_motion_closure`) misses the point's slide along
     the profiles, which is large where they nearly conform: on the curved blade the rigid state touches the flange
     tip at 58 deg while at the nominal state the 70 deg flank overlaps the blade, and the extrapolated gap is
     2.5 times the overlap (-2.81 against -1.12 mm). So each point is followed instead from its rigid state to the
@@ -1045,8 +1054,9 @@ def nominal_geometry(wheelset, track_section, table):
                 for name in _POINT_FIELDS:
                     point[name][moved] = props[name]
             phi_l, z_l = last * phi, last * z
-            point["gap_nominal"] = extrapolated_nominal_gap(point["gap"], point["contact_angle"], point["y_contact"],
-                                                            point["z_contact"], side.sigma, y, phi_l, z_l, r0)
+            point["gap_nominal"] = point["gap"] - rigid_motion_closure(point["contact_angle"], point["y_contact"],
+                                                                       point["z_contact"], side.sigma, y, phi_l,
+                                                                       z_l, r0)
             for name in NOMINAL_FIELDS:
                 out[name][row, k, q] = point[name]
     return out
@@ -1085,15 +1095,9 @@ def nominal_points(wheelset, track_section, y_grid, *, gap_threshold=DEFAULT_GAP
             rail = _RailGrid(placement)
             g = _gaps(side, [rail], y, zero, zero)[0]
             filled, valid = _fill_edges(g)
-            rows, w = [], []
-            for r in np.flatnonzero(np.any(valid & (g <= limit), axis=-1)):
-                peaks, _ = find_peaks(-filled[r], prominence=_MIN_PROMINENCE)
-                peaks = peaks[filled[r, peaks] <= limit]
-                rows.extend([r] * peaks.size)
-                w.extend(peaks.tolist())
-            if not rows:
+            rows, w = _gap_minima(filled, np.flatnonzero(np.any(valid & (g <= limit), axis=-1)), limit)
+            if rows.size == 0:
                 continue
-            rows, w = np.array(rows), np.array(w)
             yy, z0 = y[rows], np.zeros(rows.size)
             Y0, _ = side.place(side.Yo[w], side.Zb[w], *side.trace(side.slope[w], 0.0), yy, 0.0, z0)
             u, s, ok = _refine(side, rail, side.u[w], rail.parameter(Y0), yy, z0, z0)

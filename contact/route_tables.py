@@ -35,8 +35,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from contact.geometry import (OutOfTableRange, Wheelset, contact_table, extrapolated_nominal_gap, nominal_geometry,
-                              nominal_points)
+from contact.geometry import (OutOfTableRange, Wheelset, contact_table, nominal_geometry,
+                              nominal_points, rigid_motion_closure)
 from contact.hertz import hertz_contact
 from contact.profiles import s1002_wheel
 from contact.turnout_sections import SIDES, TurnoutSections
@@ -535,9 +535,8 @@ def _tabulate(sections: TurnoutSections, route: str, wheelset: Wheelset, station
         solved = table.solved[rows]
         sigma = np.where(nominal["side"] == 0, 1.0, -1.0)
         g_n = nominal["gap"]
-        lift = g_n - extrapolated_nominal_gap(g_n, nominal["contact_angle"], nominal["y_contact"],
-                                              nominal["z_contact"], sigma, y[rows], table.roll[rows], table.z[rows],
-                                              r0)
+        lift = rigid_motion_closure(nominal["contact_angle"], nominal["y_contact"], nominal["z_contact"], sigma,
+                                    y[rows], table.roll[rows], table.z[rows], r0)
         for k, side in enumerate(SIDES):
             for r, line in enumerate(rails[side]):
                 sel = np.flatnonzero((nominal["side"] == k) & (nominal["rail"] == r) & solved)
