@@ -15,6 +15,9 @@ name                        shape                meaning
 ``creep_force_x/_y``        (n, n_ws, 2, S)      FASTSIM creep forces in the contact plane [N]
 ``spin_moment``             (n, n_ws, 2, S)      [N m]
 ``xi``, ``eta``, ``phi``    (n, n_ws, 2, S)      creepages [-], [-], [1/m]
+``semi_axis_a``, ``_b``     (n, n_ws, 2, S)      Hertz semi-axes of the patch along and across the rolling direction [m]
+                                                 (those FASTSIM used); 0 at an unloaded point (None in a file from a
+                                                 version before them)
 ``y_wheel``, ``y_rail``     (n, n_ws, 2, S)      lateral contact position on wheel and rail profile [m]
 ``rail_displacement``       (n, n_ws, 2, S, 3)   rail displacement at the contact point, global axes [m]
 ``check_rail_force``        (n, n_ws, 2, 3)      force of the check rail on the flange back, track axes [N]
@@ -45,22 +48,25 @@ Absent contact points are NaN. A file whose ``complete`` is False holds what was
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, fields
+import zipfile
+from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 
 import numpy as np
 
 STATUSES = ("completed", "derailed", "unstable", "interrupted")
+#: Names of the wheels of a wheelset, by index (track frame).
+WHEEL_NAMES = ("left", "right")
 _FORMAT = "turnout-sim-results-1"
 
 #: Unit of every array of a results file ("-" for dimensionless, "" for text), written into the file as ``units``.
 UNITS = {
     "time": "s", "position": "m", "lateral_displacement": "m", "yaw": "rad", "vertical_force": "N",
     "lateral_force": "N", "normal_force": "N", "creep_force_x": "N", "creep_force_y": "N", "spin_moment": "N m",
-    "xi": "-", "eta": "-", "phi": "1/m", "y_wheel": "m", "y_rail": "m", "rail_displacement": "m",
-    "check_rail_force": "N", "slot_lines": "", "parameters": "", "status": "", "message": "", "complete": "",
-    "wall_time_s": "s", "statistics": "", "provenance": "", "mode_frequencies_hz": "Hz", "modal_coordinates": "m",
-    "wheelset_position": "m", "wheelset_rotation": "-",
+    "xi": "-", "eta": "-", "phi": "1/m", "semi_axis_a": "m", "semi_axis_b": "m", "y_wheel": "m", "y_rail": "m",
+    "rail_displacement": "m", "check_rail_force": "N", "slot_lines": "", "parameters": "", "status": "",
+    "message": "", "complete": "", "wall_time_s": "s", "statistics": "", "provenance": "", "mode_frequencies_hz": "Hz",
+    "modal_coordinates": "m", "wheelset_position": "m", "wheelset_rotation": "-",
 }
 #: Columns of the per-wheel CSV export (:meth:`SimulationResult.to_csv`): name in the file, results field, unit.
 _CSV_WHEEL_COLUMNS = (("vertical_force_N", "vertical_force"), ("lateral_force_N", "lateral_force"))
@@ -98,6 +104,9 @@ class SimulationResult:
     modal_coordinates: np.ndarray | None = None
     wheelset_position: np.ndarray | None = None
     wheelset_rotation: np.ndarray | None = None
+    # optional only for files written before they were recorded; every run records them
+    semi_axis_a: np.ndarray | None = None
+    semi_axis_b: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -112,6 +121,11 @@ class SimulationResult:
             trailing_ok = value.ndim == 2 if tail is None else value.shape[1:] == tail
             if value.shape[0] != n or not trailing_ok:
                 raise ValueError(f"{name} must have shape {expected}, one row per recorded time (n = {n}), "
+                                 f"got {value.shape}")
+        for name in ("semi_axis_a", "semi_axis_b"):
+            value = getattr(self, name)
+            if value is not None and value.shape != self.normal_force.shape:
+                raise ValueError(f"{name} must have the shape of normal_force {self.normal_force.shape}, "
                                  f"got {value.shape}")
 
     @property
@@ -159,7 +173,7 @@ class SimulationResult:
                    f"commit {git.get('commit')}{' (modified)' if git.get('dirty') else ''}\n")
         paths = []
         for ws in range(self.position.shape[1]):
-            for k, side in enumerate(("left", "right")):
+            for k, side in enumerate(WHEEL_NAMES):
                 names = ["time_s", "position_m", "lateral_displacement_m", "yaw_rad"]
                 cols = [self.time, self.position[:, ws], self.lateral_displacement[:, ws], self.yaw[:, ws]]
                 for name, field_name in _CSV_WHEEL_COLUMNS:
@@ -184,12 +198,30 @@ class SimulationResult:
 
     @classmethod
     def load(cls, path: Path | str) -> SimulationResult:
-        """Read a file written by :meth:`save`."""
+        """Read a file written by :meth:`save`.
+
+        Raises
+        ------
+        OSError
+            If the file cannot be read (e.g. it does not exist).
+        ValueError
+            If it is not a results file (not an ``.npz`` archive, or of another format), or lacks fields every
+            results file has (named). Fields added in later versions (the semi-axes) are None when absent; what
+            needs them says so.
+        """
         path = Path(path)
-        with np.load(path, allow_pickle=False) as data:
+        try:
+            archive = np.load(path, allow_pickle=False)
+        except (ValueError, zipfile.BadZipFile, EOFError) as exc:
+            # (numpy reads a file that is not an archive as a pickle, and reports that)
+            raise ValueError(f"{path}: not a turnout-sim results file ({_FORMAT}): not an .npz archive") from exc
+        with archive as data:
             if "format" not in data.files or str(data["format"]) != _FORMAT:
                 raise ValueError(f"{path}: not a turnout-sim results file ({_FORMAT})")
             values = {f.name: data[f.name] for f in fields(cls) if f.name in data.files}
+        missing = [f.name for f in fields(cls) if f.default is MISSING and f.name not in values]
+        if missing:
+            raise ValueError(f"{path}: the results file lacks the fields {', '.join(missing)}")
         for key in ("parameters", "status", "message", "statistics", "provenance"):
             if key in values:
                 values[key] = str(values[key])

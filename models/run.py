@@ -257,6 +257,8 @@ class _Recorder:
             "xi": get("xi"),
             "eta": get("eta"),
             "phi": get("phi"),
+            "semi_axis_a": get("semi_axis_a"),
+            "semi_axis_b": get("semi_axis_b"),
             "y_wheel": get("y_wheel"),
             "y_rail": get("y_rail"),
             "rail_displacement": get("rail_displacement"),

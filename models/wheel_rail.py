@@ -149,7 +149,10 @@ class ContactOutput:
     """Everything one evaluation computed, for the results (arrays per wheelset, wheel, slot).
 
     Shapes: (n_ws, 2, n_slots) for the point fields, (n_ws, 2) for the check rail, (n_ws,) for wheelset fields.
-    Forces are on the wheel, in track axes (x along the route, y left, z up) [N], [N m].
+    Forces are on the wheel, in track axes (x along the route, y left, z up) [N], [N m]. ``semi_axis_a``,
+    ``semi_axis_b`` are the Hertz semi-axes [m] FASTSIM used, along and across the rolling direction: zero at a
+    tabulated point without load (the ellipse shrinks as F_n^(1/3)), NaN at a slot without a point, like every
+    point field.
     """
 
     station: np.ndarray
@@ -165,6 +168,8 @@ class ContactOutput:
     eta: np.ndarray
     phi: np.ndarray
     delta: np.ndarray
+    semi_axis_a: np.ndarray
+    semi_axis_b: np.ndarray
     y_wheel: np.ndarray
     y_rail: np.ndarray
     rail_displacement: np.ndarray  # (n_ws, 2, n_slots, 3) global
@@ -735,7 +740,7 @@ class WheelRailContact:
         e.xi = tp * dvx / Vp
         e.eta = tp * (dvy * n_z - dvz * n_y) / Vp
         e.phi = (wy[:n_p] * n_y + wz[:n_p] * n_z) / Vp
-        e.Fx, e.Fy = np.zeros((2, n_p))
+        e.Fx, e.Fy, e.a, e.b = np.zeros((4, n_p))
         e.M_all = np.zeros(n_p + n_c)  # spin moments (none at the flange backs)
         e.Mz = e.M_all[:n_p]
         L = np.nonzero(e.Fn > 0)[0]
@@ -744,8 +749,8 @@ class WheelRailContact:
         if L.size == n_p:
             L = slice(None)  # all points loaded (the usual case): views instead of gathers
         cube = np.cbrt(e.Fn[L])
-        a = e.P[L, _F["a1"]] * cube
-        b = e.P[L, _F["b1"]] * cube
+        e.a[L] = a = e.P[L, _F["a1"]] * cube
+        e.b[L] = b = e.P[L, _F["b1"]] * cube
         # the tables keep a1/b1 within Kalker's table (CURVATURE_RATIO_LIMIT), but the kernel no longer needs it:
         # beyond the table it extends the coefficients asymptotically instead of clamping
         C11, C22, C23, _ = kalker_kernel(a / b, c.poisson_ratio)
@@ -806,5 +811,6 @@ class WheelRailContact:
             station=e.X.copy(), lateral=e.y_w.copy(), yaw=e.yaw_w.copy(), present=scatter(np.ones(e.n_p)) == 1,
             normal_force=scatter(e.Fn), creep_force_x=scatter(e.Fx), creep_force_y=scatter(e.Fy),
             spin_moment=scatter(e.Mz), force_track=scatter(e.F_t, 3), xi=scatter(e.xi), eta=scatter(e.eta),
-            phi=scatter(e.phi), delta=scatter(e.delta), y_wheel=scatter(e.P[:, _F["y_wheel"]]),
+            phi=scatter(e.phi), delta=scatter(e.delta), semi_axis_a=scatter(e.a), semi_axis_b=scatter(e.b),
+            y_wheel=scatter(e.P[:, _F["y_wheel"]]),
             y_rail=scatter(e.P[:, _F["y_rail"]]), rail_displacement=scatter(e.u_r, 3), check_force_track=check_t)
