@@ -5,10 +5,9 @@ from pathlib import Path
 
 import numpy as np
 
-from models.results import SimulationResult
+from models.results import WHEEL_NAMES, SimulationResult
 from turnout_fe.layout import TurnoutLayout
 
-WHEEL_NAMES = ("left", "right")
 WHEELSET_NAMES = ("leading", "trailing")
 
 
@@ -69,6 +68,41 @@ def plot_wheelset_displacement(result: SimulationResult, path: Path | str,
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         _panels(ax, layout)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+#: Axis labels of :func:`plot_damage_along_x`, by quantity of :data:`models.damage_report.QUANTITIES`.
+_DAMAGE_LABELS = {"t_gamma": "wear number Tγ, spin included [N]", "frictional_power": "friction power [W]",
+                  "peak_pressure": "peak pressure p0 [Pa]", "fi_surf": "surface fatigue index FI_surf [-]",
+                  "wlrm_damage": "WLRM damage per axle passage [-]"}
+
+
+def plot_damage_along_x(summary, quantity: str, path: Path | str, wheelset: int = 0) -> Path:
+    """One damage quantity of each wheel of a wheelset (default the leading one) against its station X.
+
+    `summary` is a :class:`models.damage_report.DamageSummary`; `quantity` one of its per-wheel fields
+    (:data:`models.damage_report.QUANTITIES`). FI_surf gets its threshold, 0, as a line.
+    """
+    import matplotlib.pyplot as plt
+
+    if quantity not in _DAMAGE_LABELS:
+        raise ValueError(f"unknown damage quantity {quantity!r}; expected one of {tuple(_DAMAGE_LABELS)}")
+    fig, ax = plt.subplots(figsize=(12, 4))
+    x = summary.position[:, wheelset]
+    for k, side in enumerate(WHEEL_NAMES):
+        ax.plot(x, getattr(summary.wheel, quantity)[:, wheelset, k], lw=0.9, label=f"{side} wheel")
+    if quantity == "fi_surf":
+        ax.axhline(0.0, color="0.4", lw=0.8, ls="--", label="FI_surf = 0: surface RCF above")
+    ax.set_xlabel("position of the wheelset, X [m]")
+    ax.set_ylabel(_DAMAGE_LABELS[quantity])
+    ax.set_title(f"{WHEELSET_NAMES[wheelset]} wheelset")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    _panels(ax, summary.layout)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=130)

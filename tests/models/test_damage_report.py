@@ -1,16 +1,76 @@
-"""Per-patch quantities every run records for the damage report: the Hertz semi-axes.
+"""The contact-damage report of a run (models.damage_report).
 
-The run is a short one on rigid track over the first metres of the switch panel (about 10 s), where the leading
-wheelset meets the blade at X = 3.8 m.
+References, each computed in the test: Tγ as the sum of |force x creepage| of FASTSIM's forces
+(contact.fastsim) for given creepages; the friction power of steady rolling, Tγ V where no term of the sum is
+negative; the Hertz peak pressure of a circular contact from Johnson's closed form in load and radius (Contact
+Mechanics, 1985, Eq. 4.24), not from the semi-axes; FI_surf from Ekberg, Kabo & Andersson's formula and the panel
+maxima from the recorded arrays with numpy. The run is a short one on rigid track over the first metres of the
+switch panel (about 10 s), where the leading wheelset meets the blade at X = 3.8 m.
 """
 import numpy as np
 import pytest
 
 exudyn = pytest.importorskip("exudyn")
 
+from contact.fastsim import fastsim  # noqa: E402
+from models.damage_report import QUANTITIES, damage_summary, patch_damage  # noqa: E402
 from models.results import UNITS, SimulationResult  # noqa: E402
 from models.run import run  # noqa: E402
 from models.scenario import Scenario  # noqa: E402
+from turnout_fe.layout import TurnoutLayout  # noqa: E402
+
+V = 60.0 / 3.6  # [m/s]
+K_SHEAR = 300.0e6  # [Pa] shear yield limit, the report's default (contact.damage.R260_SHEAR_YIELD)
+
+
+def _one_patch(xi, eta, phi, a=6.0e-3, b=4.0e-3, N=80.0e3):
+    forces = fastsim(a, b, N, xi, eta, phi)
+    arrays = [np.array([v]) for v in (N, forces.F_x, forces.F_y, forces.M_z, xi, eta, phi, a, b)]
+    return forces, patch_damage(*arrays, V)
+
+
+@pytest.mark.parametrize("xi, eta, phi", [(-1e-3, 0.0, 0.3), (-1e-3, 1e-3, 2.0), (2e-3, -1e-3, -1.0)])
+def test_t_gamma_is_force_times_creepage_from_fastsim(xi, eta, phi):
+    forces, damage = _one_patch(xi, eta, phi)
+    terms = np.array([forces.F_x * xi, forces.F_y * eta, forces.M_z * phi])
+    assert damage.t_gamma[0] == pytest.approx(np.abs(terms).sum(), rel=1e-12)
+    # steady rolling: every creep force opposes its creepage here, so the friction power is Tγ V
+    assert np.all(terms <= 0.0)
+    assert damage.frictional_power[0] == pytest.approx(damage.t_gamma[0] * V, rel=1e-9)
+
+
+def test_wlrm_damage_uses_t_gamma_without_spin():
+    forces, damage = _one_patch(-2e-3, 0.0, 1.0)
+    no_spin = abs(forces.F_x * -2e-3)
+    assert damage.t_gamma[0] > no_spin + 10.0  # the spin term matters here
+    # Burstow's function between its threshold (15 N, 0) and peak (65 N, 1e-5)
+    assert 15.0 < no_spin < 65.0
+    assert damage.wlrm_damage[0] == pytest.approx(1.0e-5 * (no_spin - 15.0) / 50.0, rel=1e-12)
+
+
+def test_peak_pressure_of_a_circular_patch_is_hertz_closed_form():
+    E, nu, R, N = 2.1e11, 0.3, 0.46, 100.0e3
+    E_star = E / (2.0 * (1.0 - nu**2))  # two bodies of one steel
+    a = (3.0 * N * R / (4.0 * E_star)) ** (1.0 / 3.0)  # wheel of radius R on a plane (Johnson Eq. 4.22)
+    p0 = (6.0 * N * E_star**2 / (np.pi**3 * R**2)) ** (1.0 / 3.0)  # Johnson Eq. 4.24
+    one = np.array([1.0])
+    damage = patch_damage(N * one, 0 * one, 0 * one, 0 * one, 0 * one, 0 * one, 0 * one, a * one, a * one, V)
+    assert damage.peak_pressure[0] == pytest.approx(p0, rel=1e-12)
+    assert damage.fi_surf[0] == pytest.approx(-K_SHEAR / p0, rel=1e-12)  # no traction: mu_eff = 0
+
+
+def test_no_patch_gives_nan_and_bad_input_is_named():
+    nan, zero = np.array([np.nan]), np.array([0.0])
+    damage = patch_damage(nan, nan, nan, nan, nan, nan, nan, nan, nan, V)
+    assert all(np.isnan(getattr(damage, q)[0]) for q, _, _ in QUANTITIES)
+    damage = patch_damage(zero, zero, zero, zero, zero, zero, zero, zero, zero, V)  # a point without load
+    assert all(np.isnan(getattr(damage, q)[0]) for q, _, _ in QUANTITIES)
+    one = np.array([1.0e4])
+    with pytest.raises(ValueError, match="semi-axes must be > 0"):
+        patch_damage(one, zero, zero, zero, zero, zero, zero, zero, zero, V)
+    with pytest.raises(ValueError, match="speed must be > 0"):
+        patch_damage(one, zero, zero, zero, zero, zero, zero, one, one, 0.0)
+
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
@@ -32,6 +92,41 @@ def test_semi_axes_are_recorded_where_the_normal_force_is(short_run):
         np.testing.assert_array_equal(value[N == 0], 0.0)  # a tabulated point without load: the ellipse shrinks to 0
         assert np.all(np.isnan(value[np.isnan(N)]))  # no point in the slot
     assert (N == 0).any() and (N > 0).any()
+
+
+def test_panel_maxima_from_the_recorded_arrays(short_run):
+    result, _ = short_run
+    summary = damage_summary(result)
+    layout = TurnoutLayout()
+    loaded = result.normal_force > 0
+    # per patch, by the formulas, from the recorded arrays (independent of models.damage_report)
+    t_gamma = np.where(loaded, np.abs(result.creep_force_x * result.xi) + np.abs(result.creep_force_y * result.eta)
+                       + np.abs(result.spin_moment * result.phi), 0.0).sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fi = np.where(loaded, np.hypot(result.creep_force_x, result.creep_force_y) / result.normal_force
+                      - 2 * np.pi * result.semi_axis_a * result.semi_axis_b * K_SHEAR / (3 * result.normal_force),
+                      -np.inf).max(axis=-1)
+    rows = {(r.panel, r.wheelset, r.wheel, r.quantity): r for r in summary.maxima}
+    assert {r.panel for r in summary.maxima} == {"front", "switch"}
+    for p in (layout.panel("front"), layout.panel("switch")):
+        for ws in range(2):
+            inside = (result.position[:, ws] >= p.start) & (result.position[:, ws] < p.end)
+            if not inside.any():
+                assert not any(key[:2] == (p.name, ws) for key in rows)
+                continue
+            for k, side in enumerate(("left", "right")):
+                for name, expected in (("t_gamma", t_gamma), ("fi_surf", fi)):
+                    row = rows[p.name, ws, side, name]
+                    i = np.flatnonzero(inside)[np.argmax(expected[inside, ws, k])]
+                    assert row.maximum == pytest.approx(expected[i, ws, k], rel=1e-12)
+                    assert row.x == result.position[i, ws] and p.start <= row.x < p.end
+                    assert row.rail_line in result.slot_lines[k]
+    # the leading wheelset meets the curved blade (div_right) from X = 3.8 m: its largest Tγ is there
+    lead = rows["switch", 0, "right", "t_gamma"]
+    assert lead.rail_line == "div_right" and lead.x > 3.8
+    # the friction power of steady rolling: Tγ V wherever no term is negative (the wheel's largest)
+    power = rows["switch", 0, "right", "frictional_power"]
+    assert power.maximum <= lead.maximum * V * (1 + 1e-12)
 
 
 def _older_file(path, target, drop):
