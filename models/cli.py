@@ -3,6 +3,10 @@
 ``turnout-sim run`` runs the built-in default scenario (the paper's: a bogie at 60 km/h over the diverging route of
 UIC60-760-1:15 in facing move, on the modal FE track) and writes the results file and plots to a folder it names.
 Options override single parameters; ``--scenario FILE.toml`` sets any parameter of :class:`models.scenario.Scenario`.
+
+``turnout-sim damage RESULTS`` writes the contact-damage report of a completed run's results file
+(:mod:`models.damage_report`): per-panel maxima of Tγ, friction power, peak pressure, FI_surf and WLRM damage as CSV
+and markdown, and plots of Tγ and FI_surf along the turnout.
 """
 from __future__ import annotations
 
@@ -44,6 +48,12 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--end-x", type=float, metavar="M", help="end station of the bogie centre [m]")
     run.add_argument("--out", type=Path, help="output folder")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    damage = sub.add_parser("damage", help="contact-damage report of a results file",
+                            description="Wear number, friction power, peak pressure, surface fatigue index and WLRM "
+                                        "damage of a completed run, per panel of the turnout (SI units): "
+                                        "damage_summary.csv, damage_summary.md and plots along X.")
+    damage.add_argument("results", type=Path, metavar="RESULTS", help="results file (.npz) of turnout-sim run")
+    damage.add_argument("--out", type=Path, help="output folder (default: damage/ beside RESULTS)")
     return parser
 
 
@@ -86,20 +96,60 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     return scenario.replace(**changes) if changes else scenario
 
 
+def _user_error(message: str) -> int:
+    """Report a user error on one line of stderr; the exit status for it, 2."""
+    print(f"turnout-sim: {message}", file=sys.stderr)
+    return 2
+
+
+def damage(args: argparse.Namespace) -> int:
+    """``turnout-sim damage``: the damage report of the results file `args.results` into `args.out`.
+
+    A file that cannot be read, is not a results file, is of a run that did not complete or lacks fields the
+    report needs is a user error: one line on stderr, status 2, nothing written.
+    """
+    from models.damage_report import damage_summary, write_damage_report
+    from models.results import SimulationResult
+
+    try:
+        result = SimulationResult.load(args.results)
+    except OSError as exc:
+        return _user_error(f"cannot read the results file {args.results}: {exc.strerror or exc}")
+    except ValueError as exc:  # names the file
+        return _user_error(str(exc))
+    try:
+        summary = damage_summary(result)
+    except ValueError as exc:
+        return _user_error(f"{args.results}: {exc}")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    prov = json.loads(result.provenance)
+    p = result.scenario
+    title = (f"Results `{args.results}`: {p['route']} route, {p['direction']} move, {p['speed'] * 3.6:.0f} km/h, "
+             f"track {p['track']}; package {prov.get('package_version', '?')}, "
+             f"commit {prov.get('git', {}).get('commit')}.")
+    for path in write_damage_report(summary, args.out or args.results.parent / "damage", title):
+        print(f"written: {path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line (`argv` without the program name; default ``sys.argv[1:]``); return the exit status.
 
-    User errors (see :func:`scenario_from_args`, and a mode count above what the FE model has) are reported on
-    one line of stderr with status 2, before any expensive step; anything else raises.
+    User errors (see :func:`scenario_from_args`, and a mode count above what the FE model has; for ``damage``
+    see :func:`damage`) are reported on one line of stderr with status 2, before any expensive step; anything else
+    raises.
     """
     args = _parser().parse_args(argv)
+    if args.command == "damage":
+        return damage(args)
     try:
         scenario = scenario_from_args(args)
         if scenario.track == "modal" and scenario.n_modes is not None:
             check_mode_count(scenario.n_modes)
     except ValueError as exc:
-        print(f"turnout-sim: {exc}", file=sys.stderr)
-        return 2
+        return _user_error(str(exc))
     import matplotlib
 
     matplotlib.use("Agg")

@@ -1,4 +1,4 @@
-"""The contact-damage report of a run (models.damage_report).
+"""The contact-damage report of a run (models.damage_report) and ``turnout-sim damage``.
 
 References, each computed in the test: Tγ as the sum of |force x creepage| of FASTSIM's forces
 (contact.fastsim) for given creepages; the friction power of steady rolling, Tγ V where no term of the sum is
@@ -7,12 +7,16 @@ Mechanics, 1985, Eq. 4.24), not from the semi-axes; FI_surf from Ekberg, Kabo & 
 maxima from the recorded arrays with numpy. The run is a short one on rigid track over the first metres of the
 switch panel (about 10 s), where the leading wheelset meets the blade at X = 3.8 m.
 """
+import csv
+import dataclasses
+
 import numpy as np
 import pytest
 
 exudyn = pytest.importorskip("exudyn")
 
 from contact.fastsim import fastsim  # noqa: E402
+from models.cli import main  # noqa: E402
 from models.damage_report import QUANTITIES, damage_summary, patch_damage  # noqa: E402
 from models.results import UNITS, SimulationResult  # noqa: E402
 from models.run import run  # noqa: E402
@@ -147,3 +151,50 @@ def test_older_files_load_without_the_semi_axes_and_incomplete_files_name_what_t
     garbage.write_text("not an archive\n")
     with pytest.raises(ValueError, match="not a turnout-sim results file"):
         SimulationResult.load(garbage)
+
+
+def _cli(argv, capsys):
+    status = main(["damage", *argv])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return status, err
+
+
+def test_cli_writes_the_report(short_run, tmp_path, capsys):
+    result, path = short_run
+    out = tmp_path / "report"
+    assert _cli([str(path), "--out", str(out)], capsys)[0] == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["damage_summary.csv", "damage_summary.md", "fi_surf_along_x.png", "t_gamma_along_x.png"]
+    assert all((out / n).stat().st_size > 0 for n in names)
+    with (out / "damage_summary.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    summary = damage_summary(result)
+    assert len(table) == len(summary.maxima)
+    for line, row in zip(table, summary.maxima):
+        assert float(line["maximum"]) == row.maximum and float(line["x_m"]) == row.x
+        assert line["unit"] == dict((q, u) for q, u, _ in QUANTITIES)[line["quantity"]]
+    assert "## switch panel" in (out / "damage_summary.md").read_text()
+
+
+def test_cli_rejects_bad_input(short_run, tmp_path, capsys):
+    result, path = short_run
+    out = tmp_path / "report"
+    missing = tmp_path / "no-such.npz"
+    status, err = _cli([str(missing), "--out", str(out)], capsys)
+    assert status == 2 and str(missing) in err and "No such file" in err
+    garbage = tmp_path / "garbage.npz"
+    garbage.write_text("not an archive\n")
+    status, err = _cli([str(garbage), "--out", str(out)], capsys)
+    assert status == 2 and "not a turnout-sim results file" in err
+    stopped = dataclasses.replace(result, status="interrupted", message="interrupted by the user at t = 0.1 s")
+    status, err = _cli([str(stopped.save(tmp_path / "stopped.npz")), "--out", str(out)], capsys)
+    assert status == 2 and "interrupted" in err and "completed run" in err
+    old = _older_file(path, tmp_path / "old.npz", ("semi_axis_a", "semi_axis_b"))
+    assert SimulationResult.load(old).semi_axis_a is None  # an older file still loads ...
+    status, err = _cli([str(old), "--out", str(out)], capsys)
+    assert status == 2 and "semi_axis_a, semi_axis_b" in err  # ... and the report names what it lacks
+    broken = _older_file(path, tmp_path / "broken.npz", ("xi",))
+    status, err = _cli([str(broken), "--out", str(out)], capsys)
+    assert status == 2 and "lacks the fields xi" in err
+    assert not out.exists()
