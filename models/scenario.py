@@ -52,7 +52,12 @@ class Scenario:
         modes need a smaller step above about 100 modes), Exudyn for the other tracks; :attr:`track_solver`
         gives the one used.
     n_modes : int or None
-        Number of track modes M (``track = "modal"``); None when ``max_frequency_hz`` is given.
+        Number of track modes M (``track = "modal"``); None when ``max_frequency_hz`` is given. The default, 2000,
+        holds most of the route's static rail flexibility under the wheels (the run prints the shares; 100 modes
+        hold only 31 % vertically and 15 % laterally, so the track is several times too stiff); with 2000 modes
+        adding the truncated modes' residual flexibility (``static_correction``) moves the panels' force peaks by
+        less than 3 % (``python -m studies.static_correction``), so the default needs no correction. The modes'
+        cost in the time loop is nearly flat in M with FOH; their first build on a machine takes some minutes.
     max_frequency_hz : float or None
         Alternatively, keep the modes below this frequency [Hz].
     participation_fraction : float or None
@@ -63,11 +68,12 @@ class Scenario:
         47 % vertically, 55 % laterally on the diverging route), so this pairs with a frequency cap and usually
         with ``static_correction``.
     static_correction : bool
-        Add the residual static flexibility of the truncated modes at the contact points (modal track only). The
-        lowest 100 modes alone hold only 31 % of the diverging route's vertical and 15 % of its lateral static rail
-        flexibility, so without it the track is several times too stiff under the wheels; it is off by default
-        because its look-up fixed point does not yet converge everywhere (issue 19: in the default run 49 % of
-        the evaluations stopped at the pass limit, and the right wheel unloaded at the nose transfer).
+        Add the residual static flexibility of the truncated modes at the contact points (modal track only), for
+        runs with few modes: with 500 modes it brings the switch panel's peaks to within 5 % of the 2000-mode run
+        (without it 27 % above). Off by default: the default 2000 modes do not need it, and its look-up fixed point
+        costs up to four contact solves per evaluation and does not converge everywhere with 100 modes (49 % of
+        the default run's evaluations stopped at the pass limit, and the right wheel unloaded at the nose
+        transfer).
     time_step : float or None
         Integration time step [s]; None picks :attr:`step`'s default: 2e-4 s, where RK4 is stable for the wheelset
         on its contact springs, the creep relaxation of the wheelset spin (time constant about 0.3 ms) and track
@@ -93,7 +99,7 @@ class Scenario:
     speed: float = 60.0 / 3.6
     track: str = "modal"
     solver: str | None = None
-    n_modes: int | None = 100
+    n_modes: int | None = 2000
     max_frequency_hz: float | None = None
     participation_fraction: float | None = None
     static_correction: bool = False

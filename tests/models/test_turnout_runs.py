@@ -51,6 +51,7 @@ def _check_transfers(result):
     assert peak > 1.5 * STATIC and peak > 1.3 * result.vertical_force[closure, 0, 1].max()
 
 
+@pytest.mark.slow
 def test_default_run_with_10_modes_shows_both_transfers():
     result = run(Scenario(n_modes=10))
     assert result.complete, result.message
@@ -141,6 +142,7 @@ def test_two_point_contact_in_the_switch_panel_keeps_the_wheels_loaded():
     assert both[(x > 4.0) & (x < 5.5)].mean() > 0.9
 
 
+@pytest.mark.slow
 def test_simplified_track_carries_the_wheels_past_the_end_of_the_two_point_contact():
     """The simplified track widens the gauge under the leading wheelset's flange force by about 1.2 mm (both
     rails on their lateral pads). Looked up at the wheelset's displacement from the mean rail line, the right wheel

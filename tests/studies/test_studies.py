@@ -2,7 +2,7 @@
 
 Convergence sweep (Figs. 12–17, Table 1), FOH against SOH (Fig. 11), simplified track (Figs. 18–19) and the report
 that ties them together. The runs are shared between the studies as in the report (a memoising runner), so that the
-whole file needs seven short simulations (about 2 min). References: the static wheel load from the masses (axle load
+whole file needs seven short simulations. References: the static wheel load from the masses (axle load
 20 t, the carried mass on four wheels); the paper's statements, quoted at each test.
 """
 import sys
@@ -18,6 +18,10 @@ from studies import convergence, foh_soh, report, simplified_track  # noqa: E402
 from turnout_fe.layout import TurnoutLayout  # noqa: E402
 from turnout_fe.modal import build_modal_model  # noqa: E402
 
+#: The tests on the studies' quick runs (seven short simulations shared through the fixtures below: 826 s of set-up
+#: on 2 cores beside other jobs, 2026-12-21) run with the slow physics runs (.ci/run runs both), to keep the
+#: default suite short.
+STUDY_RUNS = pytest.mark.slow
 TINY = Scenario(track="rigid", start_x=-30.0, end_x=-29.5, record_every=20)  # 0.5 m on rigid tangent track
 
 
@@ -94,6 +98,7 @@ def _convergence_figures_draw_the_runs(conv, runs, figures):
 
 
 # ---- convergence (Section 7.1, Figs. 12-17, Table 1) ---------------------------------------------------------------
+@STUDY_RUNS
 def test_convergence_runs_complete_and_carry_the_load(conv):
     W = conv.static_wheel_load
     assert W == pytest.approx(20e3 * 9.81 / 2)
@@ -107,6 +112,7 @@ def test_convergence_runs_complete_and_carry_the_load(conv):
         assert np.mean(c.wheelset_vertical_force[closure]) == pytest.approx(2 * W, rel=0.03), c.label
 
 
+@STUDY_RUNS
 def test_force_peaks_in_the_crossing_exceed_the_steady_closure(conv):
     # Paper: "the lateral and vertical contact forces reach peak values [in the switch and crossing panels]. The
     # contact forces reach a steady-state condition in the closure panel".
@@ -119,6 +125,7 @@ def test_force_peaks_in_the_crossing_exceed_the_steady_closure(conv):
     assert np.all((conv.unloaded_share[:, :, p_cr] >= 0.0) & (conv.unloaded_share[:, :, p_cr] <= 1.0))
 
 
+@STUDY_RUNS
 def test_closure_steady_and_converged_crossing_not(conv):
     # Paper: closure steady; "in the crossing panel, the calculated wheel-rail contact forces have not converged
     # when using 500 modes" -- here already between 10 and 100 modes the crossing's lateral peak changes by more
@@ -140,6 +147,7 @@ def test_closure_steady_and_converged_crossing_not(conv):
     assert "lateral force peak has not converged by M = 100" in convergence.crossing_answer(conv)
 
 
+@STUDY_RUNS
 def test_foh_and_soh_agree_where_the_response_is_smooth(conv):
     for n in conv.mode_counts:
         a, b = conv.curve("foh", n), conv.curve("soh", n)
@@ -154,6 +162,7 @@ def test_foh_and_soh_agree_where_the_response_is_smooth(conv):
     np.testing.assert_allclose(conv.peaks[i, :, p_cl], conv.peaks[j, :, p_cl], rtol=0.03)
 
 
+@STUDY_RUNS
 def test_table1(conv):
     # Table 1: the highest eigenfrequency included grows with M (paper: 88.4 Hz at 10, 142.7 Hz at 100 modes).
     f = build_modal_model(100).frequencies_hz
@@ -183,6 +192,7 @@ def test_converged_count_rule():
         convergence.ConvergenceParams(solvers=("exudyn",))
 
 
+@STUDY_RUNS
 def test_convergence_outputs(conv, runs, tmp_path, saved_figures):
     paths = convergence.write_outputs(conv, tmp_path)
     _convergence_figures_draw_the_runs(conv, runs, saved_figures)
@@ -194,6 +204,7 @@ def test_convergence_outputs(conv, runs, tmp_path, saved_figures):
 
 
 # ---- FOH against SOH (Fig. 11) ------------------------------------------------------------------------------------
+@STUDY_RUNS
 def test_two_point_contact_then_switch_rail(fs):
     # Paper: "Two-point contact situation, one on the stock rail and the other on the switch rail, is observed at a
     # transition region in between 3.5 and 7.5 m, then after, the wheel is fully supported by the switch rail."
@@ -213,6 +224,7 @@ def test_two_point_contact_then_switch_rail(fs):
     np.testing.assert_allclose(fs.mean_wheelset_load, 2 * W, rtol=0.03)
 
 
+@STUDY_RUNS
 def test_foh_soh_overlap(fs):
     # Paper: "Very similar results were obtained for the FOH and SOH methods"; the lines of Fig. 11 overlap.
     assert fs.position_difference < 1e-4
@@ -228,6 +240,7 @@ def _slot_sum(values, slot_lines, line):
     return np.where(np.all(np.isnan(v), axis=1), np.nan, np.nansum(v, axis=1))
 
 
+@STUDY_RUNS
 def test_foh_soh_outputs(fs, runs, tmp_path, saved_figures):
     """Fig. 11 draws, for each solver and rail, the outer wheel's creep and normal force (kN) on that rail's contact
     points (main_right: stock rail, div_right: switch rail) of the solver's run, at equal times: both solvers
@@ -248,6 +261,7 @@ def test_foh_soh_outputs(fs, runs, tmp_path, saved_figures):
 
 
 # ---- simplified track (Section 7.2, Figs. 18-19) ------------------------------------------------------------------
+@STUDY_RUNS
 def test_modal_references_agree_in_the_closure(simp, conv):
     # Paper: in the closure panel "good agreement ... for both 10 and 500 modes"; here 10 against 100 modes.
     assert np.shares_memory(simp.curves["M=10"].lateral_force, conv.curve("foh", 10).lateral_force)  # one run
@@ -256,6 +270,7 @@ def test_modal_references_agree_in_the_closure(simp, conv):
     assert np.all(simp.crossing_peak > 0)
 
 
+@STUDY_RUNS
 def test_simplified_track_against_modal(simp, runs, tmp_path, saved_figures):
     simplified_track.write_outputs(simp, tmp_path)
     # Fig. 18: one axis per track model, the outer wheel's lateral force (kN) of its run; Fig. 19 the leading
@@ -285,6 +300,7 @@ def test_simplified_track_against_modal(simp, runs, tmp_path, saved_figures):
 
 
 # ---- the report -----------------------------------------------------------------------------------------------------
+@STUDY_RUNS
 def test_report_from_shared_runs(runs, conv, fs, simp, tmp_path, saved_figures):
     result = report.run(report.ReportParams(quick=True), execute_runs=lambda s: ([runs.one(x) for x in s], "test"))
     n_unique = 7 if not simp.unavailable else 6  # 4 convergence + 2 FOH/SOH + simplified; modal references shared
