@@ -55,3 +55,24 @@ def test_crossing_panel_with_the_correction_completes():
     few = _run("crossing", 100)
     assert few.complete, few.message
     assert np.isfinite(few.vertical_force).any() and np.nanmax(few.vertical_force) < 5e5
+
+
+#: Relative bounds on (largest vertical, smallest vertical, largest |lateral|) force of the default run against the
+#: corrected one: 1.5 times the differences measured on 2026-12-21 (switch 104.8 / 89.9 / 23.3 kN against
+#: 107.0 / 88.4 / 24.8 kN; crossing 169.8 / 42.8 / 47.8 kN against 170.1 / 40.6 / 47.5 kN), regression guards.
+DEFAULT_AGAINST_CORRECTED = {"switch": (0.032, 0.027, 0.092), "crossing": (0.0035, 0.084, 0.0097)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("panel", ["switch", "crossing"])
+def test_default_modes_need_no_static_correction(panel):
+    """The default scenario's 2000 modes hold 94 % of the route's vertical and 92 % of its lateral static rail
+    flexibility; adding the rest at the contact points must leave the panel's forces nearly where they are (the
+    reference is the corrected run: the full FE model's static flexibility under the wheels)."""
+    x0, x1 = PANELS[panel]
+    default = Scenario(start_x=x0, end_x=x1)
+    assert default.n_modes == 2000 and not default.static_correction and default.track_solver == "foh"
+    plain, corrected = run(default), run(default.replace(static_correction=True))
+    assert plain.complete and corrected.complete, (plain.message, corrected.message)
+    for got, ref, rel in zip(_peaks(plain), _peaks(corrected), DEFAULT_AGAINST_CORRECTED[panel]):
+        assert got == pytest.approx(ref, rel=rel), (got, ref)
