@@ -7,31 +7,18 @@ running surface, d = r0 + 10 mm below the back face's axle point plus the wheels
 import numpy as np
 import pytest
 
-from contact.route_tables import route_tables
 from models.coupling import rotation_matrices
-from models.scenario import ContactParameters
-from models.track import RigidTrack
-from models.wheel_rail import WheelRailContact, flange_back_table
-from turnout_fe.layout import TurnoutLayout
+from models.wheel_rail import flange_back_table
 
 X = 46.275  # [m] middle of the diverging route's check rail (check_div, on the left side)
 Y = -4.0e-3  # [m] wheelset 4 mm to the right: the left flange back overlaps the check rail's face
 V = 16.0  # [m/s]
 
 
-@pytest.fixture(scope="module")
-def setup():
-    layout = TurnoutLayout()
-    tables = route_tables("diverging")
-    law = WheelRailContact(layout, tables, RigidTrack(("div_left", "main_right", "div_right", "nose_main", "nose_div",
-                                                       "check_div")), ContactParameters())
-    return layout, tables, law
-
-
 @pytest.mark.parametrize("travel", [1.0, -1.0])
 @pytest.mark.parametrize("yaw", [3e-3, -3e-3])
-def test_check_rail_friction_opposes_the_sliding_of_the_lead_point(setup, yaw, travel):
-    layout, tables, law = setup
+def test_check_rail_friction_opposes_the_sliding_of_the_lead_point(diverging_law, yaw, travel):
+    layout, tables, law = diverging_law
     y_c, heading = layout.route_centre("diverging", np.array([X]))
     h = heading[0]
     look = tables.lookup(np.array([X]), np.array([Y]))

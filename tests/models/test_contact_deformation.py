@@ -9,12 +9,9 @@ deformation.
 import numpy as np
 import pytest
 
-from contact.route_tables import route_tables
 from models.coupling import rotation_matrices
 from models.scenario import ContactParameters
-from models.track import RigidTrack
 from models.wheel_rail import WheelRailContact
-from turnout_fe.layout import TurnoutLayout
 
 RIGHT = 1
 X = 4.5  # [m] switch panel station: tread on the stock rail, flange 0.3 mm from the blade at y = -8 mm
@@ -35,11 +32,8 @@ def _deformation(law, layout, z, roll):
 
 
 @pytest.fixture(scope="module")
-def setup():
-    layout = TurnoutLayout()
-    tables = route_tables("diverging")
-    law = WheelRailContact(layout, tables, RigidTrack(("div_left", "main_right", "div_right", "nose_main", "nose_div",
-                                                       "check_div")), ContactParameters())
+def setup(diverging_law):
+    layout, tables, law = diverging_law
     look = tables.lookup(np.array([X]), np.array([Y]))
     slot = [j for j, n in enumerate(tables.slot_lines[RIGHT]) if n == "div_right"][2]  # the blade's flank slot
     return layout, tables, law, look, slot
