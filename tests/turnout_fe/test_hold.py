@@ -150,37 +150,20 @@ def test_phi_at_zero_and_shape():
 
 @pytest.mark.parametrize("h", STEPS)
 @pytest.mark.parametrize("zeta", ZETAS)
-def test_zoh_exact_for_constant_load(zeta, h):
-    system = sdof(zeta)
-    times = np.arange(401) * h
-    x, v = simulate(system, system.hold_propagator("zoh"), lambda t: np.full_like(t, 2.5e3), times, 1e-4, -0.2)
-    x_ref, v_ref = polynomial_response(zeta, [2.5e3], 1e-4, -0.2, times)
-    assert relative_error(x, x_ref) <= 1e-10
-    assert relative_error(v, v_ref) <= 1e-10
-
-
-@pytest.mark.parametrize("h", STEPS)
-@pytest.mark.parametrize("zeta", ZETAS)
-def test_foh_exact_for_ramp_load(zeta, h):
-    system = sdof(zeta)
-    coeffs = [1.0e3, 4.0e4 / (400 * h)]  # c0 [N], c1 [N/s]: the ramp rises by 40 kN over the run
-    times = np.arange(401) * h
-    x, v = simulate(system, system.hold_propagator("foh"), lambda t: coeffs[0] + coeffs[1] * t, times, 2e-4, 0.1)
-    x_ref, v_ref = polynomial_response(zeta, coeffs, 2e-4, 0.1, times)
-    assert relative_error(x, x_ref) <= 1e-10
-    assert relative_error(v, v_ref) <= 1e-10
-
-
-@pytest.mark.parametrize("h", STEPS)
-@pytest.mark.parametrize("zeta", ZETAS)
-def test_soh_exact_for_quadratic_load(zeta, h):
+@pytest.mark.parametrize("order, coeffs, x0, v0", [
+    ("zoh", [2.5e3], 1e-4, -0.2),
+    ("foh", [1.0e3, 4.0e4], 2e-4, 0.1),  # the ramp rises by 40 kN over the run
+    ("soh", [1.0e3, -2.0e4, 6.0e4], -1e-4, 0.3),
+])
+def test_hold_exact_for_polynomial_load_of_its_order(order, coeffs, x0, v0, zeta, h):
+    """ZOH is exact for a constant load, FOH for a ramp, SOH for a quadratic; `coeffs` [N] are those of the
+    powers of t / (the run's duration)."""
     system = sdof(zeta)
     span = 400 * h
-    coeffs = [1.0e3, -2.0e4 / span, 6.0e4 / span**2]
+    coeffs = [c / span**p for p, c in enumerate(coeffs)]
     times = np.arange(401) * h
-    load = np.polynomial.Polynomial(coeffs)
-    x, v = simulate(system, system.hold_propagator("soh"), load, times, -1e-4, 0.3)
-    x_ref, v_ref = polynomial_response(zeta, coeffs, -1e-4, 0.3, times)
+    x, v = simulate(system, system.hold_propagator(order), np.polynomial.Polynomial(coeffs), times, x0, v0)
+    x_ref, v_ref = polynomial_response(zeta, coeffs, x0, v0, times)
     assert relative_error(x, x_ref) <= 1e-10
     assert relative_error(v, v_ref) <= 1e-10
 
