@@ -317,6 +317,22 @@ def hertz_stiffness(A, B, E=2.1e11, nu=0.3):
     return np.asarray(delta1**-1.5)[()]
 
 
+def _check_positive(value, name, unit):
+    """Raise ValueError unless the array `value` [`unit`] is finite and > 0 throughout."""
+    if not np.all(np.isfinite(value) & (value > 0.0)):
+        raise ValueError(f"{name} must be finite and > 0 {unit}, got min {np.min(value)!r}")
+
+
+def _law_inputs(delta, stiffness, name, unit):
+    """`delta` [m] and the `stiffness` [`unit`] called `name` of a unilateral contact law as float arrays, checked."""
+    delta = np.asarray(delta, dtype=float)
+    stiffness = np.asarray(stiffness, dtype=float)
+    if not np.all(np.isfinite(delta)):
+        raise ValueError("delta must be finite [m]; got nan or inf")
+    _check_positive(stiffness, name, unit)
+    return delta, stiffness
+
+
 def normal_force_hertz(delta, C_H):
     """Unilateral Hertz law, Eq. (26): N = C_H * delta**1.5 for delta >= 0, else 0.
 
@@ -337,12 +353,7 @@ def normal_force_hertz(delta, C_H):
     ValueError
         If delta is not finite or C_H is not finite and > 0.
     """
-    delta = np.asarray(delta, dtype=float)
-    C_H = np.asarray(C_H, dtype=float)
-    if not np.all(np.isfinite(delta)):
-        raise ValueError("delta must be finite [m]; got nan or inf")
-    if not np.all(np.isfinite(C_H) & (C_H > 0.0)):
-        raise ValueError(f"C_H must be finite and > 0 N/m^1.5, got min {np.min(C_H)!r}")
+    delta, C_H = _law_inputs(delta, C_H, "C_H", "N/m^1.5")
     return np.asarray(normal_force_hertz_kernel(delta, C_H))[()]
 
 
@@ -374,12 +385,7 @@ def normal_force_linear(delta, k_H=1e9):
     ValueError
         If delta is not finite or k_H is not finite and > 0.
     """
-    delta = np.asarray(delta, dtype=float)
-    k_H = np.asarray(k_H, dtype=float)
-    if not np.all(np.isfinite(delta)):
-        raise ValueError("delta must be finite [m]; got nan or inf")
-    if not np.all(np.isfinite(k_H) & (k_H > 0.0)):
-        raise ValueError(f"k_H must be finite and > 0 N/m, got min {np.min(k_H)!r}")
+    delta, k_H = _law_inputs(delta, k_H, "k_H", "N/m")
     return np.asarray(normal_force_linear_kernel(delta, k_H))[()]
 
 
@@ -410,8 +416,7 @@ def linearised_hertz_stiffness(C_H, normal_force):
     """
     C_H = np.asarray(C_H, dtype=float)
     N = np.asarray(normal_force, dtype=float)
-    if not np.all(np.isfinite(C_H) & (C_H > 0.0)):
-        raise ValueError(f"C_H must be finite and > 0 N/m^1.5, got min {np.min(C_H)!r}")
+    _check_positive(C_H, "C_H", "N/m^1.5")
     if not np.all(np.isfinite(N) & (N >= 0.0)):
         raise ValueError(f"normal_force must be finite and >= 0 N, got min {np.min(N)!r}")
     return np.asarray(1.5 * np.cbrt(C_H * C_H * N))[()]
