@@ -288,17 +288,12 @@ _POINT_FIELDS = ("y_wheel", "y_rail", "y_contact", "z_contact", "rolling_radius"
 
 
 @dataclass(frozen=True, eq=False)
-class ContactState:
-    """Contact geometry at one lateral displacement (see :class:`ContactTable`).
+class _ContactGeometry:
+    """The fields of :class:`ContactState`, which :class:`ContactTable` holds over its grid of ``y``."""
 
-    Scalars ``roll``, ``z``; arrays of shape (2,) ``flange_back_y``,
-    ``flange_back_z``, ``edge_contact``; arrays of shape (2, n_points) for the
-    contact points, NaN (``rail_index`` -1) where absent.
-    """
-
-    y: float
-    roll: float
-    z: float
+    y: float | np.ndarray
+    roll: float | np.ndarray
+    z: float | np.ndarray
     flange_back_y: np.ndarray
     flange_back_z: np.ndarray
     edge_contact: np.ndarray
@@ -316,12 +311,22 @@ class ContactState:
 
     @property
     def present(self):
-        """Boolean mask (2, n_points) of existing contact points."""
+        """Boolean mask of existing contact points, of the shape of ``rail_index``."""
         return self.rail_index >= 0
 
 
 @dataclass(frozen=True, eq=False)
-class ContactTable:
+class ContactState(_ContactGeometry):
+    """Contact geometry at one lateral displacement (see :class:`ContactTable`).
+
+    Scalars ``y``, ``roll``, ``z``; arrays of shape (2,) ``flange_back_y``,
+    ``flange_back_z``, ``edge_contact``; arrays of shape (2, n_points) for the
+    contact points, NaN (``rail_index`` -1) where absent.
+    """
+
+
+@dataclass(frozen=True, eq=False)
+class ContactTable(_ContactGeometry):
     """Contact geometry of a wheelset on a track section over a grid of ``y``.
 
     Attributes
@@ -380,24 +385,7 @@ class ContactTable:
     with rail index -1.
     """
 
-    y: np.ndarray
     solved: np.ndarray
-    roll: np.ndarray
-    z: np.ndarray
-    flange_back_y: np.ndarray
-    flange_back_z: np.ndarray
-    edge_contact: np.ndarray
-    rail_index: np.ndarray
-    y_wheel: np.ndarray
-    y_rail: np.ndarray
-    y_contact: np.ndarray
-    z_contact: np.ndarray
-    rolling_radius: np.ndarray
-    contact_angle: np.ndarray
-    gap: np.ndarray
-    A: np.ndarray
-    B: np.ndarray
-    x_contact: np.ndarray
     gap_threshold: float
     wheel_names: tuple
     rail_names: tuple
@@ -433,11 +421,6 @@ class ContactTable:
     def n_points(self):
         """Number of contact-point slots per wheel."""
         return self.rail_index.shape[2]
-
-    @property
-    def present(self):
-        """Boolean mask (n_y, 2, n_points) of existing contact points."""
-        return self.rail_index >= 0
 
     def in_range(self, y):
         """Whether ``y`` [m] lies inside the tabulated range."""
