@@ -84,6 +84,20 @@ def static_wheel_load(scenario: Scenario) -> float:
     return scenario.vehicle.axle_load * scenario.vehicle.gravity / 2
 
 
+def paper_modal_scenario(params, n_modes: int, solver: str) -> Scenario:
+    """The paper's detailed-track run over the stretch and steps of `params` (its start_x, end_x, time_step and
+    record_every): `n_modes` track modes alone, no static correction."""
+    return Scenario(track="modal", solver=solver, n_modes=n_modes, start_x=params.start_x, end_x=params.end_x,
+                    time_step=params.time_step, record_every=params.record_every, static_correction=False)
+
+
+def increasing_counts(values, at_least: int) -> bool:
+    """Whether `values` are at least `at_least` increasing positive integers (the mode counts of a sweep)."""
+    counts = np.asarray(values)
+    return not (counts.size < at_least or np.any(counts < 1) or np.any(np.diff(counts) <= 0)
+                or not np.all(counts % 1 == 0))
+
+
 @dataclass(frozen=True, eq=False)
 class Curve:
     """The leading wheelset's response of one run, against its position.
@@ -170,8 +184,7 @@ class ConvergenceParams:
     tolerance: float = 0.05
 
     def __post_init__(self) -> None:
-        counts = np.asarray(self.mode_counts)
-        if counts.size < 2 or np.any(counts < 1) or np.any(np.diff(counts) <= 0) or not np.all(counts % 1 == 0):
+        if not increasing_counts(self.mode_counts, 2):
             raise ValueError(f"ConvergenceParams.mode_counts must be at least two increasing positive integers, "
                              f"got {self.mode_counts!r}")
         if not self.solvers or any(s not in SOLVERS for s in self.solvers) or len(set(self.solvers)) != len(
@@ -179,13 +192,11 @@ class ConvergenceParams:
             raise ValueError(f"ConvergenceParams.solvers must be distinct entries of {SOLVERS}, got {self.solvers!r}")
         if not (0 < self.tolerance < 1):
             raise ValueError(f"ConvergenceParams.tolerance must be in (0, 1), got {self.tolerance!r}")
-        self.scenario(int(counts[0]), self.solvers[0])  # validates the run parameters
+        self.scenario(int(self.mode_counts[0]), self.solvers[0])  # validates the run parameters
 
     def scenario(self, n_modes: int, solver: str) -> Scenario:
         """The run with `n_modes` modes and `solver`."""
-        # the paper's settings: modes alone, no static correction
-        return Scenario(track="modal", solver=solver, n_modes=int(n_modes), start_x=self.start_x, end_x=self.end_x,
-                        time_step=self.time_step, record_every=self.record_every, static_correction=False)
+        return paper_modal_scenario(self, int(n_modes), solver)
 
 
 #: Quick mode: 10 and 100 modes from the end of the closure panel into the crossing. Started centred, the leading

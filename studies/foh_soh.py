@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from models.scenario import Scenario
-from studies.convergence import (LEADING, OUTER, Runner, markdown_table, panel_mask, print_study, run_sequentially,
-                                 static_wheel_load, study_parser, write_csv)
+from studies.convergence import (LEADING, OUTER, Runner, markdown_table, panel_mask, paper_modal_scenario, print_study,
+                                 run_sequentially, static_wheel_load, study_parser, write_csv)
 
 #: The two contact points of Fig. 11: the stock rail and the switch rail (blade) of the outer wheel.
 RAIL_LINES = ("main_right", "div_right")
@@ -72,9 +72,7 @@ class FohSohParams:
         self.scenario("foh")  # validates the run parameters
 
     def scenario(self, solver: str) -> Scenario:
-        # the paper's settings: modes alone, no static correction
-        return Scenario(track="modal", solver=solver, n_modes=self.n_modes, start_x=self.start_x, end_x=self.end_x,
-                        time_step=self.time_step, record_every=self.record_every, static_correction=False)
+        return paper_modal_scenario(self, self.n_modes, solver)
 
 
 QUICK = FohSohParams(n_modes=100, start_x=-2.0, end_x=8.0)

@@ -33,8 +33,9 @@ import numpy as np
 from contact.route_tables import route_tables
 from models.run import build_track
 from models.scenario import Scenario
-from studies.convergence import (PANELS, Curve, Runner, markdown_table, panel_mask, panel_peak, plot_curves,
-                                 print_study, run_sequentially, shade_panels, study_parser, write_csv)
+from studies.convergence import (PANELS, Curve, Runner, increasing_counts, markdown_table, panel_mask, panel_peak,
+                                 paper_modal_scenario, plot_curves, print_study, run_sequentially, shade_panels,
+                                 study_parser, write_csv)
 from turnout_fe.layout import TurnoutLayout
 
 SIMPLIFIED = "simplified"
@@ -71,16 +72,13 @@ class SimplifiedParams:
     record_every: int = 5
 
     def __post_init__(self) -> None:
-        counts = np.asarray(self.modal_counts)
-        if counts.size < 1 or np.any(counts < 1) or np.any(np.diff(counts) <= 0) or not np.all(counts % 1 == 0):
+        if not increasing_counts(self.modal_counts, 1):
             raise ValueError(f"SimplifiedParams.modal_counts must be increasing positive integers, "
                              f"got {self.modal_counts!r}")
         self.simplified_scenario()  # validates the run parameters
 
     def modal_scenario(self, n_modes: int) -> Scenario:
-        # the paper's detailed track: modes alone, no static correction
-        return Scenario(track="modal", solver="foh", n_modes=int(n_modes), start_x=self.start_x, end_x=self.end_x,
-                        time_step=self.time_step, record_every=self.record_every, static_correction=False)
+        return paper_modal_scenario(self, int(n_modes), "foh")
 
     def simplified_scenario(self) -> Scenario:
         probe = Scenario(track=SIMPLIFIED, time_step=self.simplified_time_step)
