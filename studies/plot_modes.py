@@ -94,20 +94,27 @@ def _segments(chains, points: np.ndarray, magnitude: np.ndarray) -> tuple[np.nda
     return np.concatenate(segs), np.concatenate(mags)
 
 
+def _draw_wireframe(ax, wf: Wireframe, page0: np.ndarray, page: np.ndarray, magnitude: np.ndarray, norm: Normalize,
+                    sleeper_width: float, rail_width: float) -> LineCollection:
+    """The undeformed rails (page positions `page0`) dashed, and the sleepers and rails at `page` coloured by
+    `magnitude`; returns the rails' LineCollection."""
+    for ids in wf.rail_lines.values():
+        ax.plot(page0[ids, 0], page0[ids, 1], color="0.75", lw=0.6, ls="--", zorder=1)
+    segs, m = _segments(wf.sleepers, page, magnitude)
+    ax.add_collection(LineCollection(segs, array=m, cmap=CMAP, norm=norm, lw=sleeper_width, alpha=0.8,
+                                     capstyle="butt", zorder=2))
+    segs, m = _segments(wf.rail_lines.values(), page, magnitude)
+    rails = LineCollection(segs, array=m, cmap=CMAP, norm=norm, lw=rail_width, zorder=3)
+    ax.add_collection(rails)
+    return rails
+
+
 def draw_plan(ax, wf: Wireframe, u: np.ndarray, scale: float = PLAN_SCALE):
     """Plan view of the deformed turnout on `ax`; returns the rail LineCollection (for a colour bar)."""
     mag = np.linalg.norm(u, axis=1)
     xy0 = wf.node_xyz[:, :2]
     xy = xy0 + scale * u[:, :2]
-    norm = Normalize(0.0, 1.0)
-    for ids in wf.rail_lines.values():
-        ax.plot(xy0[ids, 0], xy0[ids, 1], color="0.75", lw=0.6, ls="--", zorder=1)
-    segs, m = _segments(wf.sleepers, xy, mag)
-    ax.add_collection(LineCollection(segs, array=m, cmap=CMAP, norm=norm, lw=2.6, alpha=0.8, capstyle="butt",
-                                     zorder=2))
-    segs, m = _segments(wf.rail_lines.values(), xy, mag)
-    rails = LineCollection(segs, array=m, cmap=CMAP, norm=norm, lw=1.6, zorder=3)
-    ax.add_collection(rails)
+    rails = _draw_wireframe(ax, wf, xy0, xy, mag, Normalize(0.0, 1.0), sleeper_width=2.6, rail_width=1.6)
     for ids in wf.sleepers:
         ax.plot(xy[ids[[0, -1]], 0], xy[ids[[0, -1]], 1], "k.", ms=1.5, zorder=4)
     ax.set_xlim(xy0[:, 0].min() - 0.5, xy0[:, 0].max() + 0.5)
@@ -143,15 +150,7 @@ def draw_oblique(ax, wf: Wireframe, u: np.ndarray, scale: float = SPACE_SCALE, s
     p0 = wf.node_xyz
     q0 = oblique_projection(p0, skew, depth, height)
     q = oblique_projection(p0 + scale * u, skew, depth, height)
-    norm = Normalize(0.0, vmax)
-    for ids in wf.rail_lines.values():
-        ax.plot(q0[ids, 0], q0[ids, 1], color="0.75", lw=0.6, ls="--", zorder=1)
-    segs, m = _segments(wf.sleepers, q, mag)
-    ax.add_collection(LineCollection(segs, array=m, cmap=CMAP, norm=norm, lw=2.0, alpha=0.8, capstyle="butt",
-                                     zorder=2))
-    segs, m = _segments(wf.rail_lines.values(), q, mag)
-    rails = LineCollection(segs, array=m, cmap=CMAP, norm=norm, lw=1.5, zorder=3)
-    ax.add_collection(rails)
+    rails = _draw_wireframe(ax, wf, q0, q, mag, Normalize(0.0, vmax), sleeper_width=2.0, rail_width=1.5)
     # X scale along the front ends of the sleepers, and a 1 m Y / 0.5 m Z triad at the front left.
     lo = p0.min(axis=0)
     # + 0.0: np.ceil of a small negative number is -0.0, which would print as "-0"
