@@ -297,16 +297,8 @@ class HoldPropagator:
 
         Parameters
         ----------
-        q : array_like of complex, shape (..., M)
-            State at t_k.
-        g_prev : array_like, shape (..., M), or None
-            Load at t_{k-1} (SOH only); None makes a SOH step fall back to FOH.
-        g_k : array_like, shape (..., M)
-            Load at t_k.
-        h : float
-            Step t_{k+1} - t_k [s].
-        h_prev : float, optional
-            t_k - t_{k-1} [s] for SOH; default h.
+        q, g_prev, g_k, h, h_prev
+            As in :meth:`step`.
 
         Returns
         -------
