@@ -23,6 +23,7 @@ def _late_mean(result, quantity, after):
     return getattr(result, quantity)[x > after].mean(axis=0)
 
 
+@pytest.mark.slow  # a long run (1–3 min on 2 cores): with the physics runs in .ci/run
 def test_tangent_track_lateral_forces_match_the_rigid_track_with_500_modes():
     runs = {track: run(Scenario(track=track, n_modes=500 if track == "modal" else None, solver=solver,
                                 start_x=-4.6, end_x=-2.6, record_every=10))
@@ -35,6 +36,7 @@ def test_tangent_track_lateral_forces_match_the_rigid_track_with_500_modes():
     np.testing.assert_allclose(modal, rigid, atol=0.3e3)
 
 
+@pytest.mark.slow  # a long run (1–3 min on 2 cores): with the physics runs in .ci/run
 def test_steady_curving_forces_balance_the_centrifugal_force_with_500_modes():
     r = run(Scenario(n_modes=500, solver="foh", start_x=24.0, end_x=32.0, record_every=5))
     assert r.complete, r.message

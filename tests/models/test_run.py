@@ -43,6 +43,7 @@ def test_static_equilibrium_on_tangent_track(track, start):
     assert np.abs(r.lateral_force[late]).max() < WHEEL_LOAD * np.sin(0.025)
 
 
+@pytest.mark.slow  # a long run (1–3 min on 2 cores): with the physics runs in .ci/run
 def test_kinematic_oscillation_has_klingel_wavelength():
     """A free wheelset released with 2 mm lateral offset on rigid tangent track (in front of the turnout)."""
     from exudyn.itemInterface import LoadForceVector, MarkerNodePosition, NodeRigidBodyRotVecLG, ObjectRigidBody
@@ -94,6 +95,7 @@ def test_kinematic_oscillation_has_klingel_wavelength():
     assert wavelength == pytest.approx(klingel, rel=0.10)
 
 
+@pytest.mark.slow  # a long run (1–3 min on 2 cores): with the physics runs in .ci/run
 def test_steady_curving_balances_centrifugal_force():
     """On the 760 m curve of the diverging route the lateral contact forces carry m v^2 / R of the 40 t."""
     sc = Scenario(track="rigid", start_x=19.0, end_x=41.0, record_every=20, time_step=1e-4)
