@@ -1,9 +1,11 @@
 """Track loads (turnout_fe.track_loads): equilibrium, beam-on-elastic-foundation theory, bearer free body, modal state.
 
 References are exact static FE solutions (K x = Gᵀ w by scipy's spsolve, the load at a rail point through the
-transpose of turnout_fe.mapping.rail_point_matrix), the Winkler/Zimmermann beam on elastic foundation, and the
-bearers' own element stiffness. Gravity is not among the model's loads, so every balance below is of the wheel load
-alone.
+transpose of turnout_fe.mapping.rail_point_matrix), the Winkler/Zimmermann beam on elastic foundation with the
+support stiffness derived here from the model's parameters, an independent plane Timoshenko beam on discrete seat
+springs written in this file, and the bearers' own element stiffness. Gravity is not among the model's loads, so
+every balance below is of the wheel loads alone: the dead weight of rails and bearers is not modelled and adds to
+the ballast forces of a real track.
 """
 import numpy as np
 import pytest
@@ -13,7 +15,6 @@ from turnout_fe.assembly import TrackParameters, build_model, winkler_foundation
 from turnout_fe.elements import beam_frame, element_transformation, timoshenko_beam_local_batch
 from turnout_fe.mapping import rail_point_matrix
 from turnout_fe.modal import build_modal_model
-from turnout_fe.sections import RAIL_60E1
 from turnout_fe.track_loads import envelope, track_load_recovery
 
 P = 100e3  #: static vertical wheel load [N]
@@ -62,21 +63,101 @@ def test_static_wheel_load_balances_railpads_ballast_and_clamps(default_model, r
     assert recovery.ballast_pressure(x=x)[k] == pytest.approx(ballast[k, 2] / (2.6 * 0.30), rel=1e-12)
 
 
-def winkler_beta():
-    """β = (k / 4EI)^(1/4) of the Winkler/Zimmermann beam with the model's support smeared along the rail.
+#: A bogie standing on four 100 kN wheels (wheelbase 2 x 1.28 m, models.vehicle.BogieParameters.semi_wheelbase):
+#: (rail line, X [m]) of each wheel. "plain": centred on the front tangent track (X = -6..0 m, two rails), 1.72 m
+#: from the clamped rail ends; "crossing": the diverging route's leading wheelset on the nose 0.55 m behind its tip
+#: and the trailing one on the diverging nose leg behind the wing rail's end, left wheels on the outer rail.
+BOGIES = {
+    "plain": (("div_left", -4.28), ("main_right", -4.28), ("div_left", -1.72), ("main_right", -1.72)),
+    "crossing": (("div_left", 47.42), ("nose_main", 47.42), ("div_left", 49.98), ("nose_div", 49.98)),
+}
+#: Modes of the bogie's modal state: a few hundred, as a run's (up to 260 Hz).
+BOGIE_MODES = 500
 
-    One rail seat is the pad (240 MN/m) in series with the ballast under half a plain 2.6 m sleeper
-    (96.15 MN/m² x 1.3 m = 125 MN/m): k_seat = 1 / (1/240 + 1/125) MN/m = 82.2 MN/m, spread over the sleeper
-    spacing a = 0.6 m: k = k_seat / a = 137 MN/m² per metre of rail. With EI of 60E1 (6.38 MN m²), β = 1.52 1/m.
+
+def bogie_load(model, case):
+    """Generalised loads (n_dofs,) of the standing bogie `case` of :data:`BOGIES`: P down at each wheel's rail axis."""
+    return sum(rail_point_matrix(model, line, x).T @ np.array([0.0, 0.0, -P, 0.0, 0.0, 0.0])
+               for line, x in BOGIES[case])
+
+
+@pytest.mark.parametrize("case", sorted(BOGIES))
+def test_standing_bogie_balances_on_railpads_and_ballast(default_model, recovery, case):
+    # full static FE solution under the four wheel loads
+    x = sla.spsolve(default_model.stiffness.tocsc(), bogie_load(default_model, case))
+    pads = recovery.railpad_forces(x=x)[:, 2].sum()
+    ballast = recovery.ballast_forces(x=x)[:, 2].sum()
+    clamps = recovery.clamp_reactions(x=x)[:, 2].sum()
+    # Exact with the clamps of the rail ends; without them the pads and the ballast carry the wheel loads to within
+    # 1 %: measured +0.59 % on plain track (the clamps 1.72 m from the trailing wheelset hold the rails down by
+    # 0.59 % of the load; with the bogie 0.6 m nearer them they push up by 7.3 %), +0.81 % at the crossing (the
+    # clamps 2.8 m behind the trailing wheelset). Gravity is not modelled: no dead weight in the ballast forces.
+    assert abs((pads + clamps) / (4 * P) - 1.0) < 1e-9
+    assert abs((ballast + clamps) / (4 * P) - 1.0) < 1e-9
+    assert abs(pads / (4 * P) - 1.0) < 0.01
+    assert abs(ballast / (4 * P) - 1.0) < 0.01
+
+
+def winkler_support(model, line="main_right", x=X_SLEEPER):
+    """Seat stiffness k_seat [N/m], sleeper spacing a [m] and β [1/m] of the Winkler/Zimmermann beam equivalent to
+    the model's plain track at station x of `line`, derived from the model's parameters.
+
+    A rail seat is the pad (k_p [N/m]) in series with the bearer on the ballast. The bearer is rigid
+    (``TrackParameters.rigid_sleepers``), of length L, on a Winkler bed of k_w per metre of its length [N/m²]; a
+    force F on it at eccentricity e from its centre sinks it uniformly by F / (k_w L) and rolls it by
+    F e / (k_w L³ / 12), so the seat goes down by F (1 + 12 e²/L²) / (k_w L):
+
+        k_b = k_w L / (1 + 12 e² / L²),        k_seat = 1 / (1/k_p + 1/k_b),        k = k_seat / a,
+
+    and β = (k / 4EI)^(1/4) with EI of the rail's vertical bending. For the plain 2.6 m bearer and the rail at
+    e = 0.75 m, k_b = 0.9993 k_w L/2: the usual half-sleeper rule. (The other seat then rises by about as much; the
+    other rail holds it down, which stiffens the loaded seat a little and which the smeared model leaves out.)
+    Default model: k_p = 240 MN/m, k_w = 96.15 MN/m², k_b = 125.1 MN/m, k_seat = 82.2 MN/m, a = 0.6 m,
+    k = 137 MN/m² per metre of rail, EI = 6.38 MN m², β = 1.522 1/m.
     """
-    t = TrackParameters()
-    k_seat = 1.0 / (1.0 / t.pad_stiffness_vertical + 1.0 / (t.ballast_stiffness_vertical_per_length * 1.3))
-    k = k_seat / 0.6
-    return (k / (4.0 * RAIL_60E1.youngs_modulus * RAIL_60E1.inertia_vertical)) ** 0.25
+    t, layout = model.track, model.layout
+    k = int(np.argmin(np.abs(layout.sleeper_x - x)))
+    lo, hi = layout.sleeper_extent
+    L = hi[k] - lo[k]
+    e = abs(float(layout.rail_line(line).y_at(x)) - 0.5 * (lo[k] + hi[k]))
+    a = float(layout.sleeper_x[k + 1] - layout.sleeper_x[k])
+    k_b = t.ballast_stiffness_vertical_per_length * L / (1.0 + 12.0 * e**2 / L**2)
+    k_seat = 1.0 / (1.0 / t.pad_stiffness_vertical + 1.0 / k_b)
+    sec = model.rail_sections[line]
+    EI = float(sec.youngs_modulus[0] * sec.inertia_vertical[0])
+    return k_seat, a, (k_seat / a / (4.0 * EI)) ** 0.25
+
+
+def discrete_beam_on_seats(EI, kGA, k_seat, a, load, over_seat, bays=40, per_bay=2):
+    """Moment under the load [N m] (sagging positive) and largest seat force [N] of a plane Timoshenko beam on point
+    springs k_seat [N/m] every a [m], 2·bays bays long (long enough to be infinite: e^(-β·bays·a) ~ 1e-16), under
+    a vertical load [N] over the middle seat or midway to the next one.
+
+    Independent of turnout_fe: the two-node Timoshenko element of Przemieniecki (Theory of Matrix Structural
+    Analysis, 1968, Eq. 5.116), per_bay elements per bay, a dense solve.
+    """
+    L = a / per_bay
+    n = 2 * bays * per_bay + 1
+    phi = 12.0 * EI / (kGA * L**2)
+    ke = EI / ((1.0 + phi) * L**3) * np.array([[12, 6 * L, -12, 6 * L],
+                                               [6 * L, (4 + phi) * L**2, -6 * L, (2 - phi) * L**2],
+                                               [-12, -6 * L, 12, -6 * L],
+                                               [6 * L, (2 - phi) * L**2, -6 * L, (4 + phi) * L**2]])
+    K = np.zeros((2 * n, 2 * n))
+    for e in range(n - 1):
+        K[2 * e:2 * e + 4, 2 * e:2 * e + 4] += ke
+    seats = np.arange(0, n, per_bay)
+    K[2 * seats, 2 * seats] += k_seat
+    c = bays * per_bay + (0 if over_seat else per_bay // 2)
+    f = np.zeros(2 * n)
+    f[2 * c] = -load
+    w = np.linalg.solve(K, f)
+    # end moment on the element starting at the load node: minus the sagging moment there
+    return -(ke @ w[2 * c:2 * c + 4])[1], float(np.max(-k_seat * w[2 * seats]))
 
 
 def test_rail_seat_force_and_rail_moment_match_beam_on_elastic_foundation(default_model, recovery):
-    beta, a = winkler_beta(), 0.6
+    k_seat, a, beta = winkler_support(default_model)
     # largest railpad force, load above a sleeper: Zimmermann's P β a / 2 = 45.7 kN (measured 47.2 kN, +3.4 %)
     x = static_state(default_model, "main_right", X_SLEEPER, [0, 0, -P, 0, 0, 0])
     pads = recovery.railpad_forces(x=x)[recovery.seats.line == "main_right", 2]
@@ -94,8 +175,22 @@ def test_rail_seat_force_and_rail_moment_match_beam_on_elastic_foundation(defaul
     assert left.moment_vertical[0] == pytest.approx(rs.moment_vertical[i], rel=1e-6)
     # the shear jumps by the load across the node: V = dM/ds is -P/2 to the right, +P/2 to the left (symmetry)
     assert rs.shear_vertical[i] - left.shear_vertical[0] == pytest.approx(-P, rel=1e-6)
-    # over a sleeper the pad's rotational restraint lowers the moment below the continuous value (13.0 kN m)
-    assert over_sleeper < P / (4 * beta)
+    midspan_pad = recovery.railpad_forces(x=x)[recovery.seats.line == "main_right", 2].max()
+    # Over a sleeper the moment is 13.0 kN m, 20.9 % below P / (4β): outside the 10 %, and not the pad's
+    # rotational restraint (a model with 0.01 m instead of 0.15 m long pads gives -19.9 %). It is the discrete
+    # support: the seat's reaction acts right under the load, which the smeared foundation spreads over the bay.
+    # The independent Timoshenko beam on discrete seat springs of the same k_seat gives 13.2 kN m over the seat and
+    # 17.6 kN m midway (Euler-Bernoulli: 14.0 and 17.8); the FE model is within 4 % of it everywhere (measured:
+    # moment over the seat -1.8 %, midway -3.9 %, largest pad force -2.2 % and -2.5 %), the rest being the bearer's
+    # coupling to the other rail and the clamped rail ends 3 m away, which the plane beam leaves out.
+    assert over_sleeper == pytest.approx(P / (4 * beta), rel=0.25)
+    sec = default_model.rail_sections["main_right"]
+    EI = float(sec.youngs_modulus[0] * sec.inertia_vertical[0])
+    kGA = float(sec.shear_coefficient_vertical[0] * sec.shear_modulus[0] * sec.area[0])
+    for fe_moment, fe_pad, over_seat in ((over_sleeper, pads.max(), True), (rs.moment_vertical[i], midspan_pad, False)):
+        moment, seat_force = discrete_beam_on_seats(EI, kGA, k_seat, a, P, over_seat)
+        assert fe_moment == pytest.approx(moment, rel=0.05)
+        assert fe_pad == pytest.approx(seat_force, rel=0.05)
 
 
 def test_bearer_moment_free_body_matches_elastic_bearer_elements():
