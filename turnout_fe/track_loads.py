@@ -44,6 +44,14 @@ sleeper section forces
 
 Gravity is not among the model's loads (:func:`turnout_fe.assembly.build_model` has no weight), so these forces are
 those of the applied (wheel) loads only; the dead weight of rails and sleepers adds to the ballast forces.
+
+The modal state of a run, ``x = Φ q``, misses the static response of the truncated modes, and with it most of the
+rails' compression of their pads: under a standing bogie the pads of a 500-mode state carry 17–32 % of the wheel
+loads (the rail on its pads moves in modes above 500 Hz). :func:`track_load_history` therefore evaluates a run with
+its rail loads (:class:`RailLoads`, the contact forces) in the mode-acceleration form of
+:func:`mode_acceleration_split`, ``x = Φ (q − Ω⁻² Φᵀ f) + K⁻¹ f``: exact for static states, and the modes'
+dynamic response on top of the full static one otherwise. It works in blocks of samples, one sparse solve of K per
+sample.
 """
 from __future__ import annotations
 
@@ -64,7 +72,9 @@ from turnout_fe.elements import (
     timoshenko_beam_global_batch,
     timoshenko_beam_local_batch,
 )
+from turnout_fe.mapping import rail_point_operator
 from turnout_fe.modal import ModalModel
+from turnout_fe.static_correction import stiffness_solver
 
 #: Gauss–Legendre points along a bearer element: exact, the ballast moment integrand (cubic bending interpolation
 #: times the linear lever) being of degree 4 in s at most.
@@ -331,6 +341,14 @@ class TrackLoadRecovery:
         element); the values inside an element are its end values interpolated linearly (exact without a load
         inside it, see the module docstring).
         """
+        xs, e, op = self._rail_section_operator(line, stations)
+        v = self._apply(op, None, q, x)
+        v = v.reshape(v.shape[:-1] + (-1, 4))
+        return RailSectionForces(line, xs, e, v[..., 0], v[..., 1], v[..., 2], v[..., 3])
+
+    def _rail_section_operator(self, line: str,
+                               stations: np.ndarray | float | None) -> tuple[np.ndarray, np.ndarray, sp.csr_matrix]:
+        """Stations (n,), their elements (n,) and the operator (4 n, n_dofs) to (M_v, M_l, V_z, V_y) per station."""
         model = self.model
         rail = model.layout.rail_line(line)
         xs = rail.x if stations is None else np.atleast_1d(np.asarray(stations, dtype=float))
@@ -352,9 +370,7 @@ class TrackLoadRecovery:
         n_full = model.dofs.transformation.shape[0]
         op = (_sparse_rows(blocks, _element_dofs(np.column_stack([ids[e], ids[e + 1]])), np.arange(xs.size),
                            xs.size, n_full) @ model.dofs.transformation).tocsr()
-        v = self._apply(op, None, q, x)
-        v = v.reshape(v.shape[:-1] + (-1, 4))
-        return RailSectionForces(line, xs, e, v[..., 0], v[..., 1], v[..., 2], v[..., 3])
+        return xs, e, op
 
 
 def track_load_recovery(model: TurnoutModel | ModalModel, bearing_width: float | None = None) -> TrackLoadRecovery:
@@ -535,3 +551,205 @@ def track_load_recovery(model: TurnoutModel | ModalModel, bearing_width: float |
                              np.array(clamp_x), (pad_op @ dm.transformation).tocsr(),
                              (ballast_op @ dm.transformation).tocsr(),
                              (sum(parts) @ dm.transformation).tocsr(), (clamp_op @ dm.transformation).tocsr())
+
+
+# ---- the loads of a run: the static response the modes miss ----------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class RailLoads:
+    """Point forces on the rails at the samples of a run (the contact forces, as the FE model carries them).
+
+    Attributes
+    ----------
+    n_samples : int
+        Number of samples (times) n_t.
+    sample : ndarray of int (n,)
+        Sample of each force, 0 .. n_samples - 1; a sample may have any number of forces, or none.
+    line : ndarray of str (n,)
+        Rail line the force acts on.
+    x : ndarray (n,)
+        Station X [m] on that line (within its span).
+    offset : ndarray (n, 3)
+        Point of action from the rail's beam axis, element local axes (along, left, up) [m].
+    force : ndarray (n, 3)
+        Force on the rail, global axes [N].
+    """
+
+    n_samples: int
+    sample: np.ndarray
+    line: np.ndarray
+    x: np.ndarray
+    offset: np.ndarray
+    force: np.ndarray
+
+    def __post_init__(self) -> None:
+        if int(self.n_samples) != self.n_samples or self.n_samples < 1:
+            raise ValueError(f"n_samples must be a positive integer, got {self.n_samples!r}")
+        n = np.shape(self.sample)[0] if np.ndim(self.sample) == 1 else -1
+        shapes = {"sample": np.shape(self.sample), "line": np.shape(self.line), "x": np.shape(self.x),
+                  "offset": np.shape(self.offset), "force": np.shape(self.force)}
+        expected = {"sample": (n,), "line": (n,), "x": (n,), "offset": (n, 3), "force": (n, 3)}
+        if n < 0 or shapes != expected:
+            raise ValueError(f"RailLoads: expected shapes sample, line, x (n,), offset, force (n, 3); got {shapes}")
+        if n and (np.min(self.sample) < 0 or np.max(self.sample) >= self.n_samples):
+            raise ValueError(f"RailLoads: sample indices must be in 0..{self.n_samples - 1}")
+        for name in ("x", "offset", "force"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f"RailLoads: {name} must be finite")
+
+
+def rail_load_vectors(model: TurnoutModel, loads: RailLoads) -> sp.csc_matrix:
+    """Generalised loads of each sample, ``f = Σ Gᵀ F`` over its forces (paper Eqs. 36–37), (n_dofs, n_samples).
+
+    G is the rail-point mapping of :func:`turnout_fe.mapping.rail_point_operator` (translation rows: a force at
+    an offset point carries its moment about the beam axis). ValueError for a station off its line's span.
+    """
+    T = model.dofs.transformation
+    rows, cols, vals = [np.zeros(0, int)], [np.zeros(0, int)], [np.zeros(0)]
+    for name in np.unique(loads.line):
+        i = np.flatnonzero(loads.line == name)
+        op = rail_point_operator(model, str(name), loads.x[i], loads.offset[i])
+        rows.append(op.full_dofs.ravel())
+        cols.append(np.repeat(loads.sample[i], op.full_dofs.shape[1]))
+        vals.append(np.einsum("nij,ni->nj", op.matrix[:, :3], loads.force[i]).ravel())
+    f_full = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                           shape=(T.shape[0], int(loads.n_samples)))
+    return (T.T @ f_full.tocsc()).tocsc()
+
+
+def mode_acceleration_split(modal: ModalModel, q: np.ndarray, f: sp.spmatrix,
+                            solver=None) -> tuple[np.ndarray, np.ndarray]:
+    """The modal state under loads f in mode-acceleration form, ``x = Φ (q − Ω⁻² Φᵀ f) + K⁻¹ f``.
+
+    The modal equations ``q̈ + 2ζΩ q̇ + Ω² q = Φᵀ f`` hold the quasi-static response ``Ω⁻² Φᵀ f`` of the kept modes
+    only; replacing it by the full static response K⁻¹ f adds that of the truncated modes, which respond
+    quasi-statically below their eigenfrequencies (the mode-acceleration method; the same residual as the static
+    correction at the contact points, :mod:`turnout_fe.static_correction`, here for the whole field). A static
+    modal state ``q = Ω⁻² Φᵀ f`` gives the exact FE solution.
+
+    Parameters
+    ----------
+    modal : ModalModel
+    q : ndarray (n_t, M)
+        Modal coordinates [m] at the samples.
+    f : sparse (n_dofs, n_t)
+        Generalised loads at the same samples (:func:`rail_load_vectors`) [N, N m].
+    solver : optional
+        A factorisation of K with ``solve(b)`` (:func:`turnout_fe.static_correction.stiffness_solver`), to reuse.
+
+    Returns
+    -------
+    q_dynamic : ndarray (n_t, M)
+        ``q − Ω⁻² Φᵀ f`` [m].
+    x_static : ndarray (n_t, n_dofs)
+        ``K⁻¹ f`` [m, rad], one sparse solve per sample (about 5 ms each on the default model).
+    """
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if q.ndim != 2 or q.shape[1] != modal.n_modes or f.shape != (modal.model.n_dofs, q.shape[0]):
+        raise ValueError(f"q must be (n_t, {modal.n_modes}) and f ({modal.model.n_dofs}, n_t); got q {q.shape}, "
+                         f"f {f.shape}")
+    solver = solver if solver is not None else stiffness_solver(modal.model)
+    f = sp.csc_matrix(f)
+    loaded = np.unique(f.indices)  # Φᵀ f from the few loaded dofs' rows of Φ
+    q_dynamic = q - np.asarray(f[loaded].T @ modal.shapes[loaded]) / modal.omega**2
+    # SuperLU solves Fortran-ordered right-hand sides fastest; the C-ordered solution's transpose is what the
+    # recovery operators multiply without a copy
+    return q_dynamic, np.ascontiguousarray(solver.solve(f.toarray(order="F"))).T
+
+
+@dataclass(frozen=True, eq=False)
+class TrackLoadHistory:
+    """Track loads at every sample of a run (:func:`track_load_history`), samples first.
+
+    Attributes
+    ----------
+    railpad : ndarray (n_t, n_seats, 3)
+        Railpad forces [N] (:meth:`TrackLoadRecovery.railpad_forces`).
+    ballast : ndarray (n_t, n_sleepers, 3)
+        Sleeper–ballast forces [N].
+    pressure : ndarray (n_t, n_sleepers)
+        Mean ballast pressure [Pa].
+    sleeper_moment : ndarray (n_t, n_sections)
+        Bearer vertical bending moments [N m] at :attr:`TrackLoadRecovery.sections`.
+    clamp : ndarray (n_t, n_clamps, 3)
+        Clamp reactions at the model's rail ends [N].
+    rail_moment : dict of str to Envelope
+        Vertical bending moment M_v [N m] (sagging positive) at every node of each running rail line, as its
+        extremes over the samples (the samples' values are not kept: 3000 nodes per sample).
+    static_correction : bool
+        Whether the loads' static response replaced the modes' (:func:`mode_acceleration_split`).
+    """
+
+    railpad: np.ndarray
+    ballast: np.ndarray
+    pressure: np.ndarray
+    sleeper_moment: np.ndarray
+    clamp: np.ndarray
+    rail_moment: dict
+    static_correction: bool
+
+
+def track_load_history(recovery: TrackLoadRecovery, q: np.ndarray, loads: RailLoads | None = None, *,
+                       chunk: int = 128) -> TrackLoadHistory:
+    """Track loads of a run from its modal coordinates, with the loads' static response when they are given.
+
+    Parameters
+    ----------
+    recovery : TrackLoadRecovery
+        Built from the run's :class:`turnout_fe.modal.ModalModel`.
+    q : ndarray (n_t, M)
+        Modal coordinates of the samples [m].
+    loads : RailLoads, optional
+        The forces on the rails at the same samples. With them the state is the mode-acceleration form
+        (:func:`mode_acceleration_split`); without, ``x = Φ q`` alone, in which the modes of a few hundred lack
+        most of the rail's compression of its pads (the pads' sum under a standing bogie is 70–80 % low with 500
+        modes, ``tests/turnout_fe/test_track_loads.py``).
+    chunk : int
+        Samples per block: the static solutions of a block, (chunk, n_dofs), are the largest temporary array.
+
+    Returns
+    -------
+    TrackLoadHistory
+    """
+    modal = recovery.modal
+    if modal is None:
+        raise ValueError("track_load_history needs a recovery built from the run's ModalModel")
+    q = np.asarray(q, dtype=float)
+    if q.ndim != 2 or q.shape[1] != modal.n_modes or q.shape[0] == 0:
+        raise ValueError(f"q must be (n_t >= 1, {modal.n_modes}), got {q.shape}")
+    if loads is not None and loads.n_samples != q.shape[0]:
+        raise ValueError(f"loads are of {loads.n_samples} samples, q of {q.shape[0]}")
+    if int(chunk) != chunk or chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+    n_t = q.shape[0]
+    f = rail_load_vectors(recovery.model, loads) if loads is not None else None
+    solver = stiffness_solver(recovery.model) if loads is not None else None
+    lines = list(dict.fromkeys(str(n) for n in recovery.seats.line))
+    moment_ops = {}
+    for name in lines:
+        xs, _, op = recovery._rail_section_operator(name, None)
+        op = op[0::4]  # M_v rows
+        moment_ops[name] = (xs, op, np.asarray(op @ modal.shapes))
+    parts = {name: [] for name in ("railpad", "ballast", "pressure", "sleeper_moment", "clamp")}
+    extremes = {name: [np.full(xs.size, -np.inf), np.zeros(xs.size, int), np.full(xs.size, np.inf),
+                       np.zeros(xs.size, int)] for name, (xs, _, _) in moment_ops.items()}
+    for start in range(0, n_t, int(chunk)):
+        block = slice(start, min(start + int(chunk), n_t))
+        qb, xb = q[block], None
+        if f is not None:
+            qb, xb = mode_acceleration_split(modal, qb, f[:, block], solver)
+        parts["railpad"].append(recovery.railpad_forces(qb, xb))
+        parts["ballast"].append(recovery.ballast_forces(qb, xb))
+        parts["pressure"].append(parts["ballast"][-1][..., 2] / recovery.bearing_area)
+        parts["sleeper_moment"].append(recovery.sleeper_moments(qb, xb))
+        parts["clamp"].append(recovery.clamp_reactions(qb, xb))
+        for name, (xs, op, projected) in moment_ops.items():
+            m = recovery._apply(op, projected, qb, xb)
+            hi, i_hi, lo, i_lo = extremes[name]
+            j, k = m.argmax(axis=0), m.argmin(axis=0)
+            up, down = m[j, np.arange(xs.size)] > hi, m[k, np.arange(xs.size)] < lo
+            hi[up], i_hi[up] = m[j[up], np.flatnonzero(up)], j[up] + start
+            lo[down], i_lo[down] = m[k[down], np.flatnonzero(down)], k[down] + start
+    rail_moment = {name: Envelope(moment_ops[name][0], *extremes[name][0::2], *extremes[name][1::2])
+                   for name in lines}
+    return TrackLoadHistory(**{name: np.concatenate(v) for name, v in parts.items()}, rail_moment=rail_moment,
+                            static_correction=loads is not None)

@@ -15,7 +15,8 @@ from turnout_fe.assembly import TrackParameters, build_model, winkler_foundation
 from turnout_fe.elements import beam_frame, element_transformation, timoshenko_beam_local_batch
 from turnout_fe.mapping import rail_point_matrix
 from turnout_fe.modal import build_modal_model
-from turnout_fe.track_loads import envelope, track_load_recovery
+from turnout_fe.track_loads import (RailLoads, envelope, rail_load_vectors, track_load_history,
+                                   track_load_recovery)
 
 P = 100e3  #: static vertical wheel load [N]
 #: Plain-track stations: on sleeper 5 (X = -3.0 m) and midway to the next (X = -2.7 m, a rail node).
@@ -96,6 +97,49 @@ def test_standing_bogie_balances_on_railpads_and_ballast(default_model, recovery
     assert abs((ballast + clamps) / (4 * P) - 1.0) < 1e-9
     assert abs(pads / (4 * P) - 1.0) < 0.01
     assert abs(ballast / (4 * P) - 1.0) < 0.01
+
+
+def test_standing_bogie_modal_state_balances_with_the_static_correction():
+    modal = build_modal_model(BOGIE_MODES)
+    model = modal.model
+    rec = track_load_recovery(modal)
+    cases = sorted(BOGIES)  # one sample per case
+    wheels = [(i, line, x) for i, case in enumerate(cases) for line, x in BOGIES[case]]
+    loads = RailLoads(len(cases), np.array([w[0] for w in wheels]), np.array([w[1] for w in wheels]),
+                      np.array([w[2] for w in wheels]), np.zeros((len(wheels), 3)),
+                      np.tile([0.0, 0.0, -P], (len(wheels), 1)))
+    f = rail_load_vectors(model, loads)
+    for i, case in enumerate(cases):
+        assert np.allclose(f[:, [i]].toarray()[:, 0], bogie_load(model, case), rtol=0, atol=1e-9 * P)
+    q = np.asarray(f.T @ modal.shapes) / modal.omega**2  # static modal states, Ω² q = Φᵀ f
+    exact = sla.spsolve(model.stiffness.tocsc(), f.tocsc()).toarray().T  # (2, n_dofs)
+    raw = track_load_history(rec, q)
+    corrected = track_load_history(rec, q, loads, chunk=1)  # one sample per block: the envelopes are merged
+    assert not raw.static_correction and corrected.static_correction
+    # With the static correction (mode-acceleration form) a static modal state is the full FE solution, so the
+    # balances of test_standing_bogie_balances_on_railpads_and_ballast hold (+0.59 %, +0.81 %); to round-off here.
+    assert np.allclose(corrected.railpad, rec.railpad_forces(x=exact), rtol=0, atol=1e-9 * P)
+    assert np.allclose(corrected.ballast, rec.ballast_forces(x=exact), rtol=0, atol=1e-9 * P)
+    assert np.allclose(corrected.sleeper_moment, rec.sleeper_moments(x=exact), rtol=0, atol=1e-9 * P)
+    for i in range(len(cases)):
+        assert abs(corrected.railpad[i, :, 2].sum() / (4 * P) - 1.0) < 0.01
+        assert abs(corrected.ballast[i, :, 2].sum() / (4 * P) - 1.0) < 0.01
+    for line in ("main_right", "nose_main"):
+        env = corrected.rail_moment[line]
+        full = np.stack([rec.rail_section_forces(line, x=exact[i]).moment_vertical for i in range(len(cases))])
+        assert np.allclose(env.maximum, full.max(axis=0), rtol=0, atol=1e-6 * P)
+        assert np.allclose(env.minimum, full.min(axis=0), rtol=0, atol=1e-6 * P)
+        nodes = np.arange(env.x.size)
+        assert np.allclose(full[env.sample_of_maximum, nodes], env.maximum, rtol=0, atol=1e-6 * P)
+        assert np.allclose(full[env.sample_of_minimum, nodes], env.minimum, rtol=0, atol=1e-6 * P)
+    # Without it the 500 modes (up to 260 Hz) miss most of the rails' compression of their pads: the rail on its
+    # pads moves in modes above 500 Hz. Measured (pads' sum, ballast's sum against the wheel loads): plain track
+    # -83.1 %, +8.0 %; crossing -68.4 %, +6.8 % (2000 modes, up to 1220 Hz: -1.4 %, +0.6 % and -0.4 %, +0.8 %).
+    # Measured bounds of the truncation, not a requirement:
+    pads = raw.railpad[:, :, 2].sum(axis=1) / (4 * P) - 1.0
+    ballast = raw.ballast[:, :, 2].sum(axis=1) / (4 * P) - 1.0
+    assert np.all((pads > -0.90) & (pads < -0.60)), pads
+    assert np.all((ballast > 0.0) & (ballast < 0.10)), ballast
 
 
 def winkler_support(model, line="main_right", x=X_SLEEPER):
@@ -307,3 +351,15 @@ def test_bad_input(default_model, recovery):
         recovery.rail_section_forces("main_left", -3.0, x=np.zeros(default_model.n_dofs))
     with pytest.raises(ValueError, match="no seat"):
         recovery.seats.index(0, "nose_main")
+    one = dict(sample=np.array([0]), line=np.array(["main_right"]), x=np.array([-3.0]), offset=np.zeros((1, 3)),
+               force=np.array([[0.0, 0.0, -P]]))
+    with pytest.raises(ValueError, match="expected shapes"):
+        RailLoads(1, **{**one, "force": np.zeros((1, 2))})
+    with pytest.raises(ValueError, match="sample indices must be in 0..0"):
+        RailLoads(1, **{**one, "sample": np.array([1])})
+    with pytest.raises(ValueError, match="force must be finite"):
+        RailLoads(1, **{**one, "force": np.array([[0.0, 0.0, np.nan]])})
+    with pytest.raises(ValueError, match="spans"):
+        rail_load_vectors(default_model, RailLoads(1, **{**one, "x": np.array([-7.0])}))
+    with pytest.raises(ValueError, match="built from the run's ModalModel"):
+        track_load_history(recovery, np.zeros((1, 10)))
