@@ -41,6 +41,9 @@ Only with the scenario option ``record_track_state`` (otherwise None, and absent
 ``modal_coordinates``       (n, M)               modal coordinates q of the track; rail displacements are Φ q [m]
 ``wheelset_position``       (n, n_ws, 3)         wheelset centre, global axes [m]
 ``wheelset_rotation``       (n, n_ws, 3, 3)      wheelset rotation matrix, columns: body axes in global axes [-]
+``contact_force``           (n, n_ws, 2, S, 3)   force of the rail on the wheel at each contact slot, track axes [N]
+                                                 (NaN at an empty slot); the rails carry its opposite, which the
+                                                 track-load recovery needs (:mod:`models.track_load_report`)
 ==========================  ===================  ================================================================
 
 Absent contact points are NaN. A file whose ``complete`` is False holds what was computed before the stop.
@@ -66,7 +69,7 @@ UNITS = {
     "xi": "-", "eta": "-", "phi": "1/m", "semi_axis_a": "m", "semi_axis_b": "m", "y_wheel": "m", "y_rail": "m",
     "rail_displacement": "m", "check_rail_force": "N", "slot_lines": "", "parameters": "", "status": "",
     "message": "", "complete": "", "wall_time_s": "s", "statistics": "", "provenance": "", "mode_frequencies_hz": "Hz",
-    "modal_coordinates": "m", "wheelset_position": "m", "wheelset_rotation": "-",
+    "modal_coordinates": "m", "wheelset_position": "m", "wheelset_rotation": "-", "contact_force": "N",
 }
 #: Columns of the per-wheel CSV export (:meth:`SimulationResult.to_csv`): name in the file, results field, unit.
 _CSV_WHEEL_COLUMNS = (("vertical_force_N", "vertical_force"), ("lateral_force_N", "lateral_force"))
@@ -104,6 +107,7 @@ class SimulationResult:
     modal_coordinates: np.ndarray | None = None
     wheelset_position: np.ndarray | None = None
     wheelset_rotation: np.ndarray | None = None
+    contact_force: np.ndarray | None = None
     # optional only for files written before they were recorded; every run records them
     semi_axis_a: np.ndarray | None = None
     semi_axis_b: np.ndarray | None = None
@@ -127,6 +131,9 @@ class SimulationResult:
             if value is not None and value.shape != self.normal_force.shape:
                 raise ValueError(f"{name} must have the shape of normal_force {self.normal_force.shape}, "
                                  f"got {value.shape}")
+        if self.contact_force is not None and self.contact_force.shape != self.normal_force.shape + (3,):
+            raise ValueError(f"contact_force must have shape {self.normal_force.shape + (3,)} (normal_force's, "
+                             f"and 3 components), got {self.contact_force.shape}")
 
     @property
     def has_track_state(self) -> bool:

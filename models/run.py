@@ -242,7 +242,7 @@ class _Recorder:
         state = {}
         if self.track_states:
             q, pos, rot = (np.stack(a) for a in zip(*self.track_states))
-            state = {"modal_coordinates": q, "wheelset_position": pos, "wheelset_rotation": rot}
+            state = {"modal_coordinates": q, "wheelset_position": pos, "wheelset_rotation": rot, "contact_force": ft}
         return {
             "time": np.array(self.times),
             "position": get("station"),

@@ -84,8 +84,9 @@ class Scenario:
         Store every n-th step in the results.
     record_track_state : bool
         Also store, at every recorded time, the track's modal coordinates (``modal_coordinates``, needs
-        ``track = "modal"``) and the wheelset centre positions and rotation matrices, for drawing the run
-        (e.g. :mod:`studies.snapshots`); off by default, since M coordinates per sample can outweigh the rest.
+        ``track = "modal"``), the wheelset centre positions and rotation matrices and the contact forces per slot
+        (``contact_force``), for drawing the run (e.g. :mod:`studies.snapshots`) and for its track loads
+        (``turnout-sim damage``); off by default, since M coordinates per sample can outweigh the rest.
     """
 
     route: str = "diverging"

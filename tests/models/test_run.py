@@ -130,6 +130,12 @@ def test_track_state_is_recorded_only_on_request(tmp_path):
     assert rec.wheelset_position.shape == (n, 2, 3) and rec.wheelset_rotation.shape == (n, 2, 3, 3)
     np.testing.assert_array_equal(rec.vertical_force, plain.vertical_force)
     np.testing.assert_allclose(rec.wheelset_position[:, :, 0], rec.position, atol=1e-12)
+    # the per-slot contact forces (track axes) sum, with the check rail's, to each wheel's recorded totals
+    assert rec.contact_force.shape == rec.normal_force.shape + (3,) and plain.contact_force is None
+    for c, total in ((1, rec.lateral_force), (2, rec.vertical_force)):
+        np.testing.assert_allclose(np.nansum(rec.contact_force[..., c], axis=-1) + rec.check_rail_force[..., c],
+                                   total, rtol=1e-12, atol=1e-9)
+    assert np.all(np.isnan(rec.contact_force[np.isnan(rec.normal_force)]))
     # rotation matrices of wheelsets rolling forward: orthonormal, axle (body y) horizontal and to the left
     R = rec.wheelset_rotation
     np.testing.assert_allclose(R @ np.swapaxes(R, -1, -2), np.broadcast_to(np.eye(3), R.shape), atol=1e-9)
@@ -137,6 +143,7 @@ def test_track_state_is_recorded_only_on_request(tmp_path):
     back = SimulationResult.load(rec.save(tmp_path / "rec.npz"))
     np.testing.assert_array_equal(back.modal_coordinates, rec.modal_coordinates)
     np.testing.assert_array_equal(back.wheelset_rotation, rec.wheelset_rotation)
+    np.testing.assert_array_equal(back.contact_force, rec.contact_force)
     with pytest.raises(ValueError, match="modal_coordinates must have shape"):
         type(rec)(**{**{k: getattr(rec, k) for k in rec.__dataclass_fields__},
                      "modal_coordinates": rec.modal_coordinates[1:]})
