@@ -42,6 +42,16 @@ def profile_fingerprint(profile) -> dict:
             "sha256": hashlib.sha256(data.tobytes()).hexdigest()}
 
 
+def mode_shapes_fingerprint(shapes: np.ndarray) -> str:
+    """SHA-256 of mode shapes (n_dofs, M) as contiguous float64.
+
+    Eigenvectors have arbitrary signs: modes solved again (a rebuilt cache) can have the same frequencies but
+    shapes of the other sign, against which a run's recorded modal coordinates mean something else. The digest
+    tells whether modes rebuilt for post-processing are the run's own.
+    """
+    return hashlib.sha256(np.ascontiguousarray(shapes, dtype=np.float64).tobytes()).hexdigest()
+
+
 def _plain(value):
     """Dataclasses, tuples and numpy scalars/arrays as JSON-able values."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -67,7 +77,8 @@ def run_provenance(layout, tables, *, modal=None, residual=None, wheel_profile=N
     tables : contact.route_tables.RouteContactTables
         The contact tables of the run.
     modal : turnout_fe.modal.ModalModel, optional
-        The track modes (modal track): its FE model's track parameters and the modal damping.
+        The track modes (modal track): its FE model's track parameters, the modal damping and the shapes' digest
+        (:func:`mode_shapes_fingerprint`).
     residual : turnout_fe.static_correction.ResidualFlexibilityTable, optional
         The static correction's table, when used.
     wheel_profile, rail_profile : contact.profiles.Profile, optional
@@ -96,7 +107,8 @@ def run_provenance(layout, tables, *, modal=None, residual=None, wheel_profile=N
     if modal is not None:
         out["track_parameters"] = _plain(modal.model.track)
         out["modes"] = {"count": modal.n_modes, "max_frequency_hz": float(modal.frequencies_hz[-1]),
-                        "damping_ratio_range": [float(modal.zeta.min()), float(modal.zeta.max())]}
+                        "damping_ratio_range": [float(modal.zeta.min()), float(modal.zeta.max())],
+                        "shapes_sha256": mode_shapes_fingerprint(modal.shapes)}
     if residual is not None:
         out["static_correction"] = {"lines": list(residual.lines), "stations": int(residual.stations.size),
                                     "modes": residual.n_modes}

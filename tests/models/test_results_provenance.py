@@ -42,6 +42,8 @@ def test_file_records_the_model(modal_result):
     modes = build_modal_model(20)
     np.testing.assert_array_equal(loaded.mode_frequencies_hz, modes.frequencies_hz)
     assert prov["modes"]["count"] == 20
+    # the shapes' digest, computed here with hashlib: the rebuilt modes are the run's own
+    assert prov["modes"]["shapes_sha256"] == hashlib.sha256(np.ascontiguousarray(modes.shapes).tobytes()).hexdigest()
     assert prov["track_parameters"] == json.loads(json.dumps(dataclasses.asdict(modes.model.track), default=list))
     # the scenario is there too, so that the run can be made again from the file alone
     assert json.loads(loaded.parameters)["n_modes"] == 20
