@@ -13,7 +13,11 @@ the pure functions of :mod:`contact.damage`. Three levels, numpy in and out:
   front, switch, closure and crossing panels (:attr:`turnout_fe.layout.TurnoutLayout.panels` of the run's own
   design), with the station X, time and rail line where it occurs.
 
-:func:`damage_summary` returns all three; :func:`write_damage_report` writes what ``turnout-sim damage`` writes
+With the track state recorded (scenario option ``record_track_state``) the summary also holds the track loads
+(:mod:`models.track_load_report`: rail-seat, ballast, bearer and rail bending envelopes along X, histories of the
+sleeper with the largest rail-seat load); without it, a note that says how to get them.
+
+:func:`damage_summary` returns all of it; :func:`write_damage_report` writes what ``turnout-sim damage`` writes
 (CSV, markdown, plots) from it.
 """
 from __future__ import annotations
@@ -28,6 +32,8 @@ import numpy as np
 from contact.damage import (R260_SHEAR_YIELD, frictional_power, surface_fatigue_index, wear_number,
                             wlrm_damage)
 from models.results import WHEEL_NAMES, SimulationResult
+from models.track_load_report import (TrackLoadSummary, markdown_lines, track_load_summary, track_state_note,
+                                      write_track_load_report)
 from turnout_fe.layout import Panel, TurnoutDesign, TurnoutLayout
 
 #: Results fields the damage report reads: arrays per patch, and the turnout design in the provenance (its panels).
@@ -146,6 +152,10 @@ class DamageSummary:
     wheel : WheelDamage
     maxima : tuple of PanelMaximum
         Per panel the wheels visit, per wheelset, wheel and quantity, in that order.
+    track_loads : TrackLoadSummary or None
+        The run's track loads (:func:`models.track_load_report.track_load_summary`), None without them.
+    track_loads_note : str
+        Why there are none ("" when there are).
     """
 
     time: np.ndarray
@@ -156,6 +166,8 @@ class DamageSummary:
     patch: PatchDamage
     wheel: WheelDamage
     maxima: tuple[PanelMaximum, ...]
+    track_loads: TrackLoadSummary | None = None
+    track_loads_note: str = ""
 
 
 def check_damage_input(result: SimulationResult) -> None:
@@ -296,9 +308,10 @@ def run_layout(result: SimulationResult) -> TurnoutLayout:
     return TurnoutLayout(TurnoutDesign(**json.loads(result.provenance)["turnout_design"]))
 
 
-def damage_summary(result: SimulationResult, *, shear_yield: float = R260_SHEAR_YIELD) -> DamageSummary:
-    """The damage report of a completed run: per patch, per wheel and per panel (the data ``turnout-sim damage``
-    writes).
+def damage_summary(result: SimulationResult, *, shear_yield: float = R260_SHEAR_YIELD,
+                   track_loads: bool = True) -> DamageSummary:
+    """The damage report of a completed run: per patch, per wheel and per panel, and the track loads when the run
+    recorded its track state (the data ``turnout-sim damage`` writes).
 
     Parameters
     ----------
@@ -306,11 +319,16 @@ def damage_summary(result: SimulationResult, *, shear_yield: float = R260_SHEAR_
         Results of a completed run that recorded the semi-axes (:func:`check_damage_input`).
     shear_yield : float, optional
         Shear yield limit k of the rail steel for FI_surf [Pa]. Default :data:`contact.damage.R260_SHEAR_YIELD`.
+    track_loads : bool
+        Recover the track loads of a run with ``record_track_state`` (one sparse solve per recorded sample: about
+        a minute for the default run, :mod:`models.track_load_report`); False leaves them out.
 
     Raises
     ------
     ValueError
-        For an incomplete run or missing fields (:func:`check_damage_input`).
+        For an incomplete run or missing fields (:func:`check_damage_input`), or recorded modal coordinates that do
+        not fit the modes rebuilt for the run (:func:`models.track_load_report.run_modal_model`). A run without
+        its track state is not an error: ``track_loads_note`` says so.
     """
     check_damage_input(result)
     # The towing link holds the bogie at the scenario's speed; the creepages are relative to the wheelsets' own
@@ -322,7 +340,10 @@ def damage_summary(result: SimulationResult, *, shear_yield: float = R260_SHEAR_
     wheel = wheel_damage(patch)
     layout = run_layout(result)
     maxima = panel_maxima(result.time, result.position, result.slot_lines, patch, wheel, layout.panels)
-    return DamageSummary(result.time, result.position, result.slot_lines, speed, layout, patch, wheel, maxima)
+    note = track_state_note(result) if track_loads else "left out (track_loads=False, --no-track-loads)"
+    loads = track_load_summary(result, layout) if not note else None
+    return DamageSummary(result.time, result.position, result.slot_lines, speed, layout, patch, wheel, maxima,
+                         loads, note)
 
 
 # ---- files ------------------------------------------------------------------------------------------------------
@@ -354,6 +375,10 @@ def write_summary_markdown(summary: DamageSummary, path: Path | str, title: str 
         lines += [f"| {r.wheelset} | {r.wheel} | {r.quantity} | {r.maximum:.4g} | {r.unit} | {r.x:.3f} | "
                   f"{r.time:.4f} | {r.rail_line} |" for r in rows]
         lines.append("")
+    if summary.track_loads is not None:
+        lines += markdown_lines(summary.track_loads)
+    else:
+        lines += ["## Track loads", "", f"None: {summary.track_loads_note}.", ""]
     path = Path(path)
     path.write_text("\n".join(lines))
     return path
@@ -361,12 +386,16 @@ def write_summary_markdown(summary: DamageSummary, path: Path | str, title: str 
 
 def write_damage_report(summary: DamageSummary, folder: Path | str, title: str = "") -> list[Path]:
     """Write ``damage_summary.csv``, ``damage_summary.md`` and the plots along X (``t_gamma_along_x.png``,
-    ``fi_surf_along_x.png``: leading wheelset, both wheels) into `folder` (created); return the paths."""
+    ``fi_surf_along_x.png``: leading wheelset, both wheels) into `folder` (created), and with track loads their
+    files (:func:`models.track_load_report.write_track_load_report`); return the paths."""
     from models.plotting import plot_damage_along_x
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    return [write_summary_csv(summary, folder / "damage_summary.csv"),
-            write_summary_markdown(summary, folder / "damage_summary.md", title),
-            plot_damage_along_x(summary, "t_gamma", folder / "t_gamma_along_x.png"),
-            plot_damage_along_x(summary, "fi_surf", folder / "fi_surf_along_x.png")]
+    paths = [write_summary_csv(summary, folder / "damage_summary.csv"),
+             write_summary_markdown(summary, folder / "damage_summary.md", title),
+             plot_damage_along_x(summary, "t_gamma", folder / "t_gamma_along_x.png"),
+             plot_damage_along_x(summary, "fi_surf", folder / "fi_surf_along_x.png")]
+    if summary.track_loads is not None:
+        paths += write_track_load_report(summary.track_loads, summary.layout, folder)
+    return paths

@@ -108,3 +108,66 @@ def plot_damage_along_x(summary, quantity: str, path: Path | str, wheelset: int 
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def plot_track_loads_along_x(summary, layout: TurnoutLayout, path: Path | str) -> Path:
+    """Rail-seat and ballast load envelopes along the turnout [kN, kPa vs m].
+
+    Top: the largest vertical railpad (rail-seat) compression of every seat over the run, one series per rail line.
+    Bottom: the largest sleeper–ballast force per sleeper and, on the right axis, the mean ballast pressure.
+    `summary` is a :class:`models.track_load_report.TrackLoadSummary`.
+    """
+    import matplotlib.pyplot as plt
+
+    rec = summary.recovery
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(13, 7), sharex=True)
+    for name in dict.fromkeys(rec.seats.line):
+        on = rec.seats.line == name
+        top.plot(summary.railpad.x[on], summary.railpad.maximum[on] / 1e3, ".", ms=4, label=str(name))
+    top.set_ylabel("largest rail-seat force [kN]")
+    top.legend(fontsize=8, ncol=3, loc="upper left")
+    bottom.plot(summary.ballast.x, summary.ballast.maximum / 1e3, "o-", ms=3, lw=0.8, color="tab:brown",
+                label="ballast force")
+    bottom.set_ylabel("largest sleeper–ballast force [kN]")
+    bottom.set_xlabel("X [m]")
+    right = bottom.twinx()
+    right.plot(summary.pressure.x, summary.pressure.maximum / 1e3, "s--", ms=2.5, lw=0.7, color="tab:grey",
+               label="mean ballast pressure")
+    right.set_ylabel("largest mean ballast pressure [kPa]")
+    handles = bottom.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
+    bottom.legend(handles, [h.get_label() for h in handles], fontsize=8, loc="upper left")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+        _panels(ax, layout)
+    fig.suptitle("Track-load envelopes over the run (wheel loads only, no dead weight)")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def plot_sleeper_history(summary, path: Path | str) -> Path:
+    """Time histories of the sleeper with the largest rail-seat load: its railpad and ballast forces [kN] and its
+    bearer bending moments [kN m]. `summary` is a :class:`models.track_load_report.TrackLoadSummary`."""
+    import matplotlib.pyplot as plt
+
+    rec, h, k = summary.recovery, summary.history, summary.sleeper
+    fig, (forces, moments) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for i in np.flatnonzero(rec.seats.sleeper == k):
+        forces.plot(summary.time, h.railpad[:, i, 2] / 1e3, lw=0.9, label=f"railpad, {rec.seats.line[i]}")
+    forces.plot(summary.time, h.ballast[:, k, 2] / 1e3, lw=1.2, color="tab:brown", label="ballast")
+    forces.set_ylabel("vertical force [kN], compr. +")
+    for i in np.flatnonzero(rec.sections.sleeper == k):
+        moments.plot(summary.time, h.sleeper_moment[:, i] / 1e3, lw=0.9, label=f"at {rec.sections.kind[i]}")
+    moments.set_ylabel("bearer moment [kN m], sagging +")
+    moments.set_xlabel("time [s]")
+    for ax in (forces, moments):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Sleeper {k} at X = {rec.sleeper_x[k]:.2f} m (largest rail-seat load)")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

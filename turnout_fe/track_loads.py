@@ -641,7 +641,7 @@ def mode_acceleration_split(modal: ModalModel, q: np.ndarray, f: sp.spmatrix,
     q_dynamic : ndarray (n_t, M)
         ``q − Ω⁻² Φᵀ f`` [m].
     x_static : ndarray (n_t, n_dofs)
-        ``K⁻¹ f`` [m, rad], one sparse solve per sample (about 5 ms each on the default model).
+        ``K⁻¹ f`` [m, rad], one sparse solve per sample (5–9 ms each on the default model, 2 shared cores).
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     if q.ndim != 2 or q.shape[1] != modal.n_modes or f.shape != (modal.model.n_dofs, q.shape[0]):
