@@ -684,7 +684,7 @@ class TrackLoadHistory:
     pressure: np.ndarray
     sleeper_moment: np.ndarray
     clamp: np.ndarray
-    rail_moment: dict
+    rail_moment: dict[str, Envelope]
     static_correction: bool
 
 
