@@ -74,14 +74,29 @@ class TurnoutSections:
     ----------
     layout : TurnoutLayout
     inclination : float
-        Rail inclination of all rails (1/40, as the plain track; our layout keeps it through the turnout).
+        Rail inclination of all rails as a slope [-] (1/40, as the plain track; our layout keeps it through the
+        turnout).
+    rail_profile : Profile, optional
+        Upright plain-rail profile (rail axis vertical, origin on the axis at the top of the rail), tilted by
+        `inclination` (:meth:`Profile.inclined`); default the built-in 60E1 (:func:`rail_60e1`).
+
+    Attributes
+    ----------
+    rail : Profile
+        The plain-rail profile as laid (inclined).
     """
 
-    def __init__(self, layout: TurnoutLayout | None = None, inclination: float = 1.0 / 40.0) -> None:
+    def __init__(self, layout: TurnoutLayout | None = None, inclination: float = 1.0 / 40.0,
+                 rail_profile: Profile | None = None) -> None:
         self.layout = layout if layout is not None else TurnoutLayout()
         self.inclination = float(inclination)
-        self.rail = rail_60e1(inclination)
-        # The layout puts rail centre lines 0.75 m from the route centre (paper Fig. 6); the inclined 60E1 needs
+        if rail_profile is None:
+            self.rail = rail_60e1(inclination)
+        elif not isinstance(rail_profile, Profile) or rail_profile.kind != "rail":
+            raise ValueError(f"rail_profile must be a Profile of kind 'rail', got {rail_profile!r}")
+        else:
+            self.rail = rail_profile.inclined(inclination) if inclination else rail_profile
+        # The layout puts rail centre lines 0.75 m from the route centre (paper Fig. 6); the inclined rail needs
         # its origin a few mm further out for the gauge to be exactly 1435 mm, so every rail is moved by that.
         d = self.layout.design
         self._gauge_shift = d.gauge / 2 - self.rail.gauge_point(0.014) - d.rail_centre_offset

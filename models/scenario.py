@@ -16,6 +16,7 @@ import numpy as np
 
 from contact.checkrail import CheckRailParameters
 from contact.parameters import ContactParameters
+from models.profiles import ProfileFile, ProfileSpec
 from models.vehicle import BogieParameters
 
 if sys.version_info >= (3, 11):
@@ -88,6 +89,9 @@ class Scenario:
     vehicle : BogieParameters
     record_every : int
         Store every n-th step in the results.
+    profiles : ProfileSpec or None
+        Wheel and rail profile files and the rail inclination (:class:`models.profiles.ProfileSpec`); None
+        (default): the built-in S1002 wheel and 60E1 rail at 1:40.
     record_track_state : bool
         Also store, at every recorded time, the track's modal coordinates (``modal_coordinates``, needs
         ``track = "modal"``) and the wheelset centre positions and rotation matrices, for drawing the run
@@ -111,6 +115,7 @@ class Scenario:
     vehicle: BogieParameters = field(default_factory=BogieParameters)
     record_every: int = 5
     record_track_state: bool = False
+    profiles: ProfileSpec | None = None
 
     def __post_init__(self) -> None:
         if self.route not in ROUTES:
@@ -162,6 +167,9 @@ class Scenario:
             raise ValueError(f"record_every must be a positive integer, got {self.record_every!r}")
         if not isinstance(self.record_track_state, bool):
             raise ValueError(f"record_track_state must be true or false, got {self.record_track_state!r}")
+        if self.profiles is not None and not isinstance(self.profiles, ProfileSpec):
+            raise ValueError(f"profiles must be a ProfileSpec (a [profiles] table in TOML) or None, "
+                             f"got {self.profiles!r}")
         if self.record_track_state and self.track != "modal":
             raise ValueError(f"record_track_state stores modal coordinates; it needs track='modal', "
                              f"got track={self.track!r}")
@@ -203,7 +211,27 @@ def trailing_default() -> Scenario:
     return Scenario(direction="trailing", start_x=70.0, end_x=-10.0)
 
 
-def _build(cls, data: dict, where: str):
+def _profiles(data: dict, where: str, folder: Path | None) -> ProfileSpec:
+    """The [profiles] table: ``wheel`` and ``rail`` are a file path or a table of :class:`ProfileFile`'s keys;
+    relative paths are taken from `folder` (the scenario file's)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}: expected a table (wheel, rail, rail_inclination), got {data!r}")
+    kwargs = dict(data)
+    for name in ("wheel", "rail"):
+        if name not in kwargs:
+            continue
+        value = kwargs[name]
+        entry = {"path": value} if isinstance(value, str) else value
+        if not isinstance(entry, dict) or not isinstance(entry.get("path"), str):
+            raise ValueError(f"{where}.{name}: expected a file path or a table with a path, got {value!r}")
+        path = Path(entry["path"])
+        if folder is not None and not path.is_absolute():
+            path = folder / path
+        kwargs[name] = _build(ProfileFile, {**entry, "path": str(path)}, f"{where}.{name}")
+    return _build(ProfileSpec, kwargs, where)
+
+
+def _build(cls, data: dict, where: str, folder: Path | None = None):
     names = {f.name: f for f in fields(cls)}
     unknown = set(data) - set(names)
     if unknown:
@@ -215,6 +243,8 @@ def _build(cls, data: dict, where: str):
         elif key == "vehicle" and isinstance(value, dict):
             value = _build(BogieParameters, {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()},
                            f"{where}.vehicle")
+        elif key == "profiles" and cls is Scenario and value is not None:
+            value = _profiles(value, f"{where}.profiles", folder)
         elif key == "check_rail" and isinstance(value, dict):
             value = _build(CheckRailParameters, value, f"{where}.check_rail")
         elif isinstance(value, list):
@@ -223,22 +253,23 @@ def _build(cls, data: dict, where: str):
     return cls(**kwargs)
 
 
-def scenario_from_dict(data: dict, where: str = "scenario") -> Scenario:
-    """Scenario from a nested dict (TOML layout); ``speed_kmh`` may replace ``speed``."""
+def scenario_from_dict(data: dict, where: str = "scenario", folder: Path | str | None = None) -> Scenario:
+    """Scenario from a nested dict (TOML layout); ``speed_kmh`` may replace ``speed``; relative profile paths are
+    taken from `folder` (default: the working directory)."""
     data = dict(data)
     if "speed_kmh" in data:
         if "speed" in data:
             raise ValueError(f"{where}: give speed [m/s] or speed_kmh, not both")
         data["speed"] = float(data.pop("speed_kmh")) / 3.6
-    return _build(Scenario, data, where)
+    return _build(Scenario, data, where, None if folder is None else Path(folder))
 
 
 def load_scenario(path: Path | str) -> Scenario:
-    """Read a scenario TOML file (see :class:`Scenario` for the keys)."""
+    """Read a scenario TOML file (see :class:`Scenario` for the keys; profile paths relative to its folder)."""
     path = Path(path)
     try:
         with path.open("rb") as fh:
             data = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from exc
-    return scenario_from_dict(data, str(path))
+    return scenario_from_dict(data, str(path), path.parent)

@@ -1,0 +1,88 @@
+"""The scenario's [profiles]: files, formats and axes validated on construction, paths relative to the scenario file,
+and a TOML round trip."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from contact.io import read_simpack_profile
+from models.profiles import ProfileFile, ProfileSpec
+from models.scenario import Scenario, load_scenario, scenario_from_dict
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "profiles"
+WHEEL = DATA / "MBench_S1002_v3.prw"
+
+
+def _write_text_wheel(path, mirror=False):
+    """The MBench S1002 written as a y-z text file in mm (y negated when `mirror`)."""
+    p = read_simpack_profile(WHEEL)
+    y = -p.y if mirror else p.y
+    np.savetxt(path, np.column_stack([y, p.z]) * 1e3, header="y z [mm]")
+    return p
+
+
+def test_profiles_toml_with_relative_paths_and_round_trip(tmp_path):
+    _write_text_wheel(tmp_path / "wheel.txt", mirror=True)
+    (tmp_path / "rail.prr").write_bytes((DATA / "uic60_true.prr").read_bytes())
+    (tmp_path / "run.toml").write_text(
+        'track = "rigid"\n[profiles]\nrail = "rail.prr"\nrail_inclination = 0.05\n'
+        '[profiles.wheel]\npath = "wheel.txt"\ny_towards_field = false\n')
+    scenario = load_scenario(tmp_path / "run.toml")
+    spec = scenario.profiles
+    assert spec.wheel == ProfileFile(str(tmp_path / "wheel.txt"), "text", y_towards_field=False)
+    assert spec.rail.path == str(tmp_path / "rail.prr") and spec.rail.format == "simpack"
+    assert spec.rail_inclination == 0.05
+    # the mirrored text file read with y_towards_field = false is the .prw profile again (reference: the file)
+    ref = read_simpack_profile(WHEEL)
+    np.testing.assert_allclose(spec.wheel_profile.y, ref.y, atol=1e-12)
+    np.testing.assert_allclose(spec.wheel_profile.z, ref.z, atol=1e-12)
+    # the sections tilt the upright rail by the stated inclination: rotating the laid rail back by atan(0.05)
+    # (rotation written here) gives the file's points up to a constant shift (the tilted rail is lowered to z = 0)
+    laid = spec.turnout_sections().rail
+    c, s = np.cos(np.arctan(0.05)), np.sin(np.arctan(0.05))
+    y, z = c * laid.y + s * laid.z, -s * laid.y + c * laid.z
+    upright = read_simpack_profile(DATA / "uic60_true.prr")
+    np.testing.assert_allclose(y - upright.y, (y - upright.y)[0], atol=1e-12)
+    np.testing.assert_allclose(z - upright.z, (z - upright.z)[0], atol=1e-12)
+    assert spec.turnout_sections().inclination == 0.05
+    back = scenario_from_dict(scenario.to_dict())
+    assert back == scenario
+
+
+def test_default_scenario_has_builtin_profiles():
+    assert Scenario().profiles is None
+    spec = ProfileSpec()
+    assert spec.wheel_profile.name == "S1002" and spec.rail_profile is None
+    assert spec.turnout_sections().rail.name == "60E1 1:40"
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda d: ProfileFile(str(d / "missing.prw")), "missing.prw does not exist"),
+    (lambda d: ProfileFile(str(d / "wheel.xyz")), "unknown suffix '.xyz'"),
+    (lambda d: ProfileFile(str(d / "wheel.xyz"), format="gensys"), "unknown format 'gensys'"),
+    (lambda d: ProfileFile(str(d / "rail.ban")), "does not fix its axes; state y_towards_field"),
+    (lambda d: ProfileFile(str(WHEEL), y_towards_field=True), "states its own axes"),
+    (lambda d: ProfileFile(str(d / "wheel.txt"), z_towards_mating_body="up"), "must be true or false"),
+    (lambda d: ProfileSpec(rail_inclination=1.0), "rail_inclination must be a slope"),
+    (lambda d: ProfileSpec(wheel=str(WHEEL)), "must be a ProfileFile"),
+    (lambda d: ProfileSpec(wheel=ProfileFile(str(d / "garbage.txt"))), "garbage.txt, line 2"),
+])
+def test_bad_profile_input_raises_clearly(tmp_path, make, message):
+    _write_text_wheel(tmp_path / "wheel.txt")
+    (tmp_path / "wheel.xyz").write_text("0 0\n")
+    (tmp_path / "rail.ban").write_text("ColumnDef=X,Y\n\n0 0\n")
+    (tmp_path / "garbage.txt").write_text("0 0\nnot numbers\n")
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(".", r"\.")):
+        make(tmp_path)
+
+
+def test_bad_profiles_table_in_toml_names_the_key(tmp_path):
+    (tmp_path / "a.toml").write_text('[profiles]\nwheel = "nowhere.prw"\n')
+    with pytest.raises(ValueError, match=str(tmp_path / "nowhere.prw")):
+        load_scenario(tmp_path / "a.toml")
+    (tmp_path / "b.toml").write_text('[profiles]\nwheels = "w.prw"\n')
+    with pytest.raises(ValueError, match=r"profiles: unknown key\(s\) \['wheels'\]"):
+        load_scenario(tmp_path / "b.toml")
+    (tmp_path / "c.toml").write_text('[profiles.wheel]\nformat = "simpack"\n')
+    with pytest.raises(ValueError, match="profiles.wheel: expected a file path or a table with a path"):
+        load_scenario(tmp_path / "c.toml")
