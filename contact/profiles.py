@@ -56,6 +56,7 @@ References
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -433,6 +434,15 @@ class Profile:
         for _ in range(6):
             s_cross = s_cross - (self._spline_z(s_cross) - level) / self._spline_z(s_cross, 1)
         return float(np.min(self._spline_y(s_cross)))
+
+
+def profile_digest(profile):
+    """SHA-256 (hex) of a profile's points: the bytes of its y then z coordinates [m] as float64.
+
+    Identifies the profile's shape independently of its name, e.g. for caches and results' provenance.
+    """
+    data = np.concatenate([np.asarray(profile.y, float), np.asarray(profile.z, float)])
+    return hashlib.sha256(np.ascontiguousarray(data).tobytes()).hexdigest()
 
 
 # --------------------------------------------------------------------------

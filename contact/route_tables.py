@@ -36,7 +36,7 @@ import numpy as np
 from contact.geometry import (OutOfTableRange, Wheelset, contact_table, nominal_geometry,
                               nominal_points, rigid_motion_closure)
 from contact.hertz import hertz_contact
-from contact.profiles import s1002_wheel
+from contact.profiles import Profile, s1002_wheel
 from contact.turnout_sections import SIDES, TurnoutSections
 from turnout_fe.cache import cache_key, default_cache_dir, read_cached, write_atomic
 
@@ -609,22 +609,32 @@ def _place(out: dict, s: int, k: int, base: int, rows: np.ndarray, g0: np.ndarra
         out[name][s, rows, k, sub] = v[pick]
 
 
+def _profile_content(profile: Profile) -> dict:
+    """A profile as the cache key holds it: its kind and points [m], not its name (a file's or reader's label
+    that does not shape the tables)."""
+    return {"kind": profile.kind, "y": profile.y, "z": profile.z}
+
+
 def route_tables(route: str, sections: TurnoutSections | None = None, cache_dir: Path | str | None = None,
                  use_cache: bool = True, *, wheel_radius: float = DEFAULT_WHEEL_RADIUS,
                  back_to_back: float = DEFAULT_BACK_TO_BACK, stations: np.ndarray | None = None,
-                 y_grid: np.ndarray | None = None, yaw_grid: np.ndarray | None = None) -> RouteContactTables:
-    """Route tables of an S1002 wheelset on the default (or given) turnout sections, from the on-disk cache when
-    there.
+                 y_grid: np.ndarray | None = None, yaw_grid: np.ndarray | None = None,
+                 wheel_profile: Profile | None = None) -> RouteContactTables:
+    """Route tables of a wheelset (default S1002 wheels) on the default (or given) turnout sections, from the
+    on-disk cache when there.
 
     Parameters
     ----------
     route : {"diverging", "main"}
     sections : TurnoutSections, optional
+        Rail sections (default: the built-in layout with 60E1 rails at 1:40); their rail profile may be one read
+        from a file (:class:`TurnoutSections`).
     cache_dir : path, optional
         Folder of the cache (default :func:`turnout_fe.cache.default_cache_dir`). Files are keyed by every input
         below, the sections' design, inclination and rail profile, the wheel profile, the elastic constants of
-        the build and a hash of the code that builds them (:func:`turnout_fe.cache.cache_key`). A damaged file is
-        deleted with a warning and the tables rebuilt.
+        the build and a hash of the code that builds them (:func:`turnout_fe.cache.cache_key`); the profiles by
+        their sampled coordinates, not their names, so that a renamed file reuses its tables and an edited one
+        does not. A damaged file is deleted with a warning and the tables rebuilt.
     use_cache : bool
         Read and write the cache.
     wheel_radius : float
@@ -633,12 +643,20 @@ def route_tables(route: str, sections: TurnoutSections | None = None, cache_dir:
         Flange-back spacing of the wheelset [m].
     stations, y_grid, yaw_grid : ndarray, optional
         As in :func:`build_route_tables` (default stations: :func:`default_stations`).
+    wheel_profile : Profile, optional
+        Profile of every wheel (``kind="wheel"``, e.g. read by :mod:`contact.io`); default S1002
+        (:func:`contact.profiles.s1002_wheel`).
     """
     sections = sections if sections is not None else TurnoutSections()
     stations = default_stations(sections, route) if stations is None else np.asarray(stations, dtype=float)
-    wheelset = Wheelset.symmetric(s1002_wheel(), back_to_back=back_to_back, rolling_radius=wheel_radius)
+    wheel = wheel_profile if wheel_profile is not None else s1002_wheel()
+    wheelset = Wheelset.symmetric(wheel, back_to_back=back_to_back, rolling_radius=wheel_radius)
     inputs = {"route": route, "design": sections.layout.design, "inclination": sections.inclination,
-              "rail": sections.rail, "wheelset": wheelset, "stations": stations,
+              "rail": _profile_content(sections.rail),
+              "wheelset": {"left": _profile_content(wheelset.left), "right": _profile_content(wheelset.right),
+                           "back_to_back": wheelset.back_to_back, "rolling_radius": wheelset.rolling_radius,
+                           "flange_back_offset": wheelset.flange_back_offset},
+              "stations": stations,
               "y_grid": None if y_grid is None else np.asarray(y_grid, dtype=float),
               "yaw_grid": None if yaw_grid is None else np.asarray(yaw_grid, dtype=float),
               "young_modulus": TABLE_YOUNG_MODULUS, "poisson_ratio": TABLE_POISSON_RATIO}

@@ -293,8 +293,10 @@ class RunModel:
 def build_run_model(scenario: Scenario) -> RunModel:
     """Step 1 of a run: contact tables, track model (modes, static correction) and contact law of `scenario`."""
     layout = TurnoutLayout()
-    tables = route_tables(scenario.route, wheel_radius=scenario.vehicle.wheel_radius,
-                          back_to_back=scenario.vehicle.flange_back_spacing)
+    profiles = scenario.profiles if scenario.profiles is not None else ProfileSpec()
+    tables = route_tables(scenario.route, profiles.turnout_sections(layout),
+                          wheel_radius=scenario.vehicle.wheel_radius,
+                          back_to_back=scenario.vehicle.flange_back_spacing, wheel_profile=profiles.wheel_profile)
     line_names = tuple(dict.fromkeys(n for side in tables.slot_lines for n in side if n)) + tuple(
         n for n in tables.check_line if n)
     selection = mode_selection(scenario) if scenario.track == "modal" else None
@@ -307,7 +309,8 @@ def build_run_model(scenario: Scenario) -> RunModel:
 
         residual = residual_flexibility(track.modal, tuple(n for n in line_names if n in RUNNING_RAIL_LINES))
     contact = WheelRailContact(layout, tables, track, scenario.contact, scenario.vehicle.wheel_radius, residual,
-                               back_to_back=scenario.vehicle.flange_back_spacing)
+                               back_to_back=scenario.vehicle.flange_back_spacing,
+                               wheel_profile=profiles.wheel_profile)
     return RunModel(scenario, layout, tables, track, contact, selection, residual)
 
 

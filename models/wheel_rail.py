@@ -31,7 +31,6 @@ route are measured by X (the route heading is at most the crossing angle, 3.8 de
 """
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,7 +40,7 @@ from contact.fastsim import fastsim_kernel
 from contact.flange_back import FlangeBackTable
 from contact.hertz import normal_force_hertz_kernel, normal_force_linear_kernel
 from contact.kalker import kalker_kernel
-from contact.profiles import s1002_wheel
+from contact.profiles import Profile, profile_digest, s1002_wheel
 from contact.route_tables import POINT_FIELDS, PackedLookup, RouteContactTables
 from contact.parameters import ContactParameters
 from models.track import RailPoints, StagedTrack, TrackModel
@@ -85,11 +84,19 @@ def _turn(v: np.ndarray, c: np.ndarray) -> np.ndarray:
     return out
 
 
-@functools.lru_cache(maxsize=None)
-def flange_back_table(rolling_radius: float) -> FlangeBackTable:
+#: Flange-back tables built so far, by rolling radius [m] and the wheel profile's digest.
+_FLANGE_BACK_TABLES: dict[tuple[float, str], FlangeBackTable] = {}
+
+
+def flange_back_table(rolling_radius: float, wheel_profile: Profile | None = None) -> FlangeBackTable:
     """Where the flange back meets the check rail's face (contact.flange_back), tabulated once per rolling radius
-    r0 [m] for the wheel the contact tables are built for (S1002, contact.route_tables)."""
-    return FlangeBackTable.build(s1002_wheel(), rolling_radius)
+    r0 [m] and wheel profile (default S1002, as contact.route_tables). Profiles are told apart by their points
+    (:func:`contact.profiles.profile_digest`), so that the same file read twice is tabulated once."""
+    profile = wheel_profile if wheel_profile is not None else s1002_wheel()
+    key = (float(rolling_radius), profile_digest(profile))
+    if key not in _FLANGE_BACK_TABLES:
+        _FLANGE_BACK_TABLES[key] = FlangeBackTable.build(profile, rolling_radius)
+    return _FLANGE_BACK_TABLES[key]
 
 
 class RailLineGeometry:
@@ -201,10 +208,13 @@ class WheelRailContact:
         the other point's residual deflection, hits it with that overlap.
     back_to_back : float
         Flange-back spacing of the wheelsets [m] (the tables must be of it).
+    wheel_profile : Profile, optional
+        The wheel profile the tables were built for (default S1002), whose flange back meets the check rails.
     """
 
     def __init__(self, layout: TurnoutLayout, tables: RouteContactTables, track, contact: ContactParameters,
-                 rolling_radius: float = 0.46, residual=None, back_to_back: float = 1.360) -> None:
+                 rolling_radius: float = 0.46, residual=None, back_to_back: float = 1.360,
+                 wheel_profile: Profile | None = None) -> None:
         tables.check_wheelset(rolling_radius, back_to_back)
         if not isinstance(track, TrackModel):
             raise TypeError(f"track must implement models.track.TrackModel (line_names, n_coordinates, moves, "
@@ -216,7 +226,7 @@ class WheelRailContact:
         self.track = track
         self.contact = contact
         self.r0 = float(rolling_radius)
-        self._flange_back = flange_back_table(self.r0)
+        self._flange_back = flange_back_table(self.r0, wheel_profile)
         self.route = tables.route
         lines = list(track.line_names)
         for side in tables.slot_lines:

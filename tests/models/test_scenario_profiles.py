@@ -86,3 +86,19 @@ def test_bad_profiles_table_in_toml_names_the_key(tmp_path):
     (tmp_path / "c.toml").write_text('[profiles.wheel]\nformat = "simpack"\n')
     with pytest.raises(ValueError, match="profiles.wheel: expected a file path or a table with a path"):
         load_scenario(tmp_path / "c.toml")
+
+
+def test_flange_back_table_is_keyed_by_the_wheel_profile_points(tmp_path):
+    """The same points read twice (another object and name) are tabulated once; another profile gets its own
+    table. The benchmark file, which starts 0.4 mm inside the flange back on a 13 deg tangent, has no back face to
+    tabulate: a clear error."""
+    from models.wheel_rail import flange_back_table
+
+    builtin = ProfileSpec().wheel_profile
+    path = tmp_path / "s1002.txt"
+    np.savetxt(path, np.column_stack([builtin.y, builtin.z]) * 1e3, fmt="%.17g")
+    first, again = (ProfileFile(str(path)).read("wheel") for _ in range(2))
+    assert flange_back_table(0.46, first) is flange_back_table(0.46, again)
+    assert flange_back_table(0.46, first) is not flange_back_table(0.46, builtin.translated(dz=1e-6))
+    with pytest.raises(ValueError, match="MBench_S1002_v3.*first point must be its innermost, on the flange back"):
+        flange_back_table(0.46, read_simpack_profile(WHEEL))
