@@ -2,7 +2,7 @@
 
 A run's scenario says what the user asked for; this says what the simulator was: the package version and git commit
 of the code, the turnout design and track parameters of the FE model, the modal damping bands, the wheel and rail
-profiles the contact tables were built from (names and content hashes), the table format version and the elastic
+profiles the contact tables were built from (names, content hashes and the files read), the table format version and the elastic
 constants of the tables. The mode frequencies go into the results as an array of their own
 (``mode_frequencies_hz``). Everything is plain JSON-able data, so that a results file can be checked against a
 rerun without this package.
@@ -10,7 +10,6 @@ rerun without this package.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import subprocess
 from pathlib import Path
 
@@ -35,11 +34,17 @@ def git_commit(path: Path | None = None) -> dict:
     return {"commit": commit, "dirty": bool(status.strip())}
 
 
-def profile_fingerprint(profile) -> dict:
-    """Name and SHA-256 of the coordinates (y, z) [m] of a :class:`contact.profiles.Profile`."""
-    data = np.ascontiguousarray(np.concatenate([np.asarray(profile.y, float), np.asarray(profile.z, float)]))
-    return {"name": str(getattr(profile, "name", "")), "points": int(np.asarray(profile.y).size),
-            "sha256": hashlib.sha256(data.tobytes()).hexdigest()}
+def profile_fingerprint(profile, source=None) -> dict:
+    """Name, point count and SHA-256 of the coordinates (:func:`contact.profiles.profile_digest`) of a
+    :class:`contact.profiles.Profile`, and the file it was read from (a :class:`models.profiles.ProfileFile`:
+    path, format, axes and the SHA-256 of its bytes), None for a built-in profile."""
+    from contact.profiles import profile_digest
+
+    out = {"name": str(profile.name), "points": int(np.asarray(profile.y).size), "sha256": profile_digest(profile),
+           "file": None}
+    if source is not None:
+        out["file"] = {**_plain(source), "sha256": source.sha256}
+    return out
 
 
 def _plain(value):
@@ -57,7 +62,7 @@ def _plain(value):
     return value
 
 
-def run_provenance(layout, tables, *, modal=None, residual=None, wheel_profile=None, rail_profile=None) -> dict:
+def run_provenance(layout, tables, *, modal=None, residual=None, profiles=None) -> dict:
     """The model behind a run, as a JSON-able dict.
 
     Parameters
@@ -70,12 +75,15 @@ def run_provenance(layout, tables, *, modal=None, residual=None, wheel_profile=N
         The track modes (modal track): its FE model's track parameters and the modal damping.
     residual : turnout_fe.static_correction.ResidualFlexibilityTable, optional
         The static correction's table, when used.
-    wheel_profile, rail_profile : contact.profiles.Profile, optional
-        The profiles the tables were built from (default: the built-in S1002 and 60E1 at 1:40).
+    profiles : models.profiles.ProfileSpec, optional
+        The profiles the tables were built from (default: the built-in S1002 and 60E1 at 1:40): the wheel profile
+        and the rail profile as laid (inclined) are recorded with their files and the rail inclination.
     """
-    from contact.profiles import rail_60e1, s1002_wheel
     from contact.route_tables import TABLE_VERSION
+    from models.profiles import ProfileSpec
 
+    profiles = profiles if profiles is not None else ProfileSpec()
+    sections = profiles.turnout_sections(layout)
     out = {
         "package_version": package_version(),
         "git": git_commit(),
@@ -89,8 +97,9 @@ def run_provenance(layout, tables, *, modal=None, residual=None, wheel_profile=N
             "young_modulus_pa": float(tables.young_modulus),
             "poisson_ratio": float(tables.poisson_ratio),
             "slot_lines": _plain(tables.slot_lines),
-            "wheel_profile": profile_fingerprint(wheel_profile if wheel_profile is not None else s1002_wheel()),
-            "rail_profile": profile_fingerprint(rail_profile if rail_profile is not None else rail_60e1()),
+            "wheel_profile": profile_fingerprint(profiles.wheel_profile, profiles.wheel),
+            "rail_profile": {**profile_fingerprint(sections.rail, profiles.rail),
+                             "inclination": sections.inclination},
         },
     }
     if modal is not None:

@@ -530,7 +530,8 @@ def collect_results(model: RunModel, recorder: _Recorder, status: str, message: 
     if not arrays:
         raise RuntimeError(f"the run produced no results ({status}: {message})")
     modal = model.selection.modal if model.selection is not None else None
-    provenance = run_provenance(model.layout, model.contact.tables, modal=modal, residual=model.residual)
+    provenance = run_provenance(model.layout, model.contact.tables, modal=modal, residual=model.residual,
+                                profiles=model.scenario.profiles)
     return SimulationResult(
         **arrays,
         statistics=json.dumps(run_statistics(model, n_steps)),

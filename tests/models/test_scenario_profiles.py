@@ -102,3 +102,32 @@ def test_flange_back_table_is_keyed_by_the_wheel_profile_points(tmp_path):
     assert flange_back_table(0.46, first) is not flange_back_table(0.46, builtin.translated(dz=1e-6))
     with pytest.raises(ValueError, match="MBench_S1002_v3.*first point must be its innermost, on the flange back"):
         flange_back_table(0.46, read_simpack_profile(WHEEL))
+
+
+def test_provenance_records_the_profiles_names_files_and_content_hashes(tmp_path):
+    """Reference: hashlib on the file bytes and on the profiles' float64 points, computed here."""
+    import hashlib
+    import json
+
+    from contact.route_tables import route_tables
+    from models.provenance import run_provenance
+
+    builtin = ProfileSpec().wheel_profile
+    path = tmp_path / "my wheel.txt"
+    np.savetxt(path, np.column_stack([builtin.y, builtin.z - 1e-4]) * 1e3, fmt="%.17g")
+    spec = ProfileSpec(wheel=ProfileFile(str(path)), rail=ProfileFile(str(DATA / "uic60_true.prr")))
+    sections = spec.turnout_sections()
+    tables = route_tables("diverging", sections, use_cache=False, stations=np.array([-5.0]),
+                          y_grid=np.linspace(-0.002, 0.002, 3), wheel_profile=spec.wheel_profile)
+    prov = json.loads(json.dumps(run_provenance(sections.layout, tables, profiles=spec)))["contact_tables"]
+    wheel, rail = prov["wheel_profile"], prov["rail_profile"]
+    assert wheel["name"] == "my wheel" and wheel["file"]["path"] == str(path) and wheel["file"]["format"] == "text"
+    assert wheel["file"]["sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
+    p = spec.wheel_profile
+    assert wheel["sha256"] == hashlib.sha256(np.concatenate([p.y, p.z]).astype(float).tobytes()).hexdigest()
+    assert rail["name"] == "uic60_true" and rail["inclination"] == 1 / 40
+    laid = sections.rail
+    assert rail["sha256"] == hashlib.sha256(np.concatenate([laid.y, laid.z]).tobytes()).hexdigest()
+    builtin_prov = run_provenance(sections.layout, tables)["contact_tables"]
+    assert builtin_prov["wheel_profile"]["name"] == "S1002" and builtin_prov["wheel_profile"]["file"] is None
+    assert builtin_prov["rail_profile"]["name"] == "60E1 1:40"
