@@ -10,6 +10,7 @@ rerun without this package.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import subprocess
 from pathlib import Path
 

@@ -36,13 +36,13 @@ What is drawn and how it is simplified
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from contact.profiles import Profile
 from contact.turnout_sections import TurnoutSections
-from turnout_fe.assembly import TrackParameters, TurnoutModel
+from turnout_fe.assembly import TurnoutModel
 from turnout_fe.sections import OUTLINE_33C1, OUTLINE_60E1, RailOutline
 
 #: Longest chord of a resampled rail-head or wheel profile [m]: its sagitta on the 13 mm corner radius is 10 um.

@@ -23,6 +23,7 @@ from contact.geometry import OutOfTableRange
 from contact.route_tables import route_tables
 from models.coupling import add_coupling_element, explicit_settings, solve_explicit
 from models.modal_body import add_modal_track
+from models.profiles import ProfileSpec
 from models.provenance import run_provenance
 from models.results import SimulationResult
 from models.scenario import Scenario

@@ -41,7 +41,7 @@ from contact.flange_back import FlangeBackTable
 from contact.hertz import normal_force_hertz_kernel, normal_force_linear_kernel
 from contact.kalker import kalker_kernel
 from contact.profiles import Profile, profile_digest, s1002_wheel
-from contact.route_tables import POINT_FIELDS, PackedLookup, RouteContactTables
+from contact.route_tables import POINT_FIELDS, RouteContactTables
 from contact.parameters import ContactParameters
 from models.track import RailPoints, StagedTrack, TrackModel
 from turnout_fe.assembly import TrackParameters

@@ -7,8 +7,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from turnout_fe.modal import build_modal_model
 from turnout_fe.plotting import PAPER_TABLE_1, plot_eigenfrequencies, plot_mesh
 

@@ -9,7 +9,6 @@ thickness 32.5 mm. The check rail exists to keep the flange of the wheel on the 
 import numpy as np
 import pytest
 
-from contact.geometry import Wheelset
 from contact.profiles import rail_60e1
 from contact.route_tables import FLANGE_ZONE, route_tables
 from turnout_fe.layout import TurnoutLayout

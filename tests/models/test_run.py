@@ -64,7 +64,7 @@ def test_kinematic_oscillation_has_klingel_wavelength():
         referenceCoordinates=[x0, y0, p.wheel_radius + float(look.z[0]) - delta, 0, 0, 0],
         initialCoordinates=[0, 0, 0, float(look.roll[0]), 0, 0],
         initialVelocities=[v, 0, 0, 0, v / p.wheel_radius, 0]))
-    body = mbs.AddObject(ObjectRigidBody(nodeNumber=node, mass=p.wheelset_mass,
+    mbs.AddObject(ObjectRigidBody(nodeNumber=node, mass=p.wheelset_mass,
                                          inertia=list(p.wheelset_inertia) + [0, 0, 0]))
     mbs.AddLoad(LoadForceVector(markerNumber=mbs.AddMarker(MarkerNodePosition(nodeNumber=node)),
                                 loadVector=[0, 0, -2 * WHEEL_LOAD]))

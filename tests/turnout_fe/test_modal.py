@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as sla
 
-from turnout_fe.modal import DampingBands, ModalModel, build_modal_model, compute_modes, lowest_eigenpairs
+from turnout_fe.modal import DampingBands, build_modal_model, compute_modes, lowest_eigenpairs
 
 
 def test_modes_mass_orthonormal(modes_500):
