@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from contact.checkrail import CheckRailParameters
+from contact.flange_back import FlangeBackTable
 from contact.parameters import ContactParameters
 from models.profiles import ProfileFile, ProfileSpec
 from models.vehicle import BogieParameters
@@ -171,6 +172,14 @@ class Scenario:
         if self.profiles is not None and not isinstance(self.profiles, ProfileSpec):
             raise ValueError(f"profiles must be a ProfileSpec (a [profiles] table in TOML) or None, "
                              f"got {self.profiles!r}")
+        if self.profiles is not None and self.profiles.wheel is not None:
+            # the check-rail contact needs the wheel's flange back: a profile without one fails here, not when the
+            # run builds its contact law after some minutes of contact tables
+            try:
+                FlangeBackTable.build(self.profiles.wheel_profile, self.vehicle.wheel_radius)
+            except ValueError as err:
+                raise ValueError(f"profiles.wheel: {err} (the check-rail contact needs the wheel's flange back "
+                                 f"face)") from err
         if self.record_track_state and self.track != "modal":
             raise ValueError(f"record_track_state stores modal coordinates; it needs track='modal', "
                              f"got track={self.track!r}")

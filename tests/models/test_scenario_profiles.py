@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from contact.io import read_simpack_profile
+from contact.profiles import s1002_wheel
 from models.profiles import ProfileFile, ProfileSpec
 from models.scenario import Scenario, load_scenario, scenario_from_dict
 
@@ -14,8 +15,9 @@ WHEEL = DATA / "MBench_S1002_v3.prw"
 
 
 def _write_text_wheel(path, mirror=False):
-    """The MBench S1002 written as a y-z text file in mm (y negated when `mirror`)."""
-    p = read_simpack_profile(WHEEL)
+    """The built-in S1002 written as a y-z text file in mm (y negated when `mirror`); unlike the MBench file it
+    has the flange back face that a scenario's wheel needs."""
+    p = s1002_wheel()
     y = -p.y if mirror else p.y
     np.savetxt(path, np.column_stack([y, p.z]) * 1e3, header="y z [mm]")
     return p
@@ -32,8 +34,8 @@ def test_profiles_toml_with_relative_paths_and_round_trip(tmp_path):
     assert spec.wheel == ProfileFile(str(tmp_path / "wheel.txt"), "text", y_towards_field=False)
     assert spec.rail.path == str(tmp_path / "rail.prr") and spec.rail.format == "simpack"
     assert spec.rail_inclination == 0.05
-    # the mirrored text file read with y_towards_field = false is the .prw profile again (reference: the file)
-    ref = read_simpack_profile(WHEEL)
+    # the mirrored text file read with y_towards_field = false is the written profile again
+    ref = s1002_wheel()
     np.testing.assert_allclose(spec.wheel_profile.y, ref.y, atol=1e-12)
     np.testing.assert_allclose(spec.wheel_profile.z, ref.z, atol=1e-12)
     # the sections tilt the upright rail by the stated inclination: rotating the laid rail back by atan(0.05)
@@ -131,3 +133,10 @@ def test_provenance_records_the_profiles_names_files_and_content_hashes(tmp_path
     builtin_prov = run_provenance(sections.layout, tables)["contact_tables"]
     assert builtin_prov["wheel_profile"]["name"] == "S1002" and builtin_prov["wheel_profile"]["file"] is None
     assert builtin_prov["rail_profile"]["name"] == "60E1 1:40"
+
+
+def test_a_wheel_without_a_flange_back_is_refused_when_the_scenario_is_made():
+    """The benchmark file starts 0.4 mm inside the flange back: the scenario says so at once (before any table
+    build), naming the file."""
+    with pytest.raises(ValueError, match="profiles.wheel: .*MBench_S1002_v3.*first point must be its innermost"):
+        Scenario(profiles=ProfileSpec(wheel=ProfileFile(str(WHEEL))))
