@@ -285,9 +285,8 @@ def test_simplified_track_against_modal(simp, runs, tmp_path, saved_figures):
         _assert_on_run(np.asarray(ax.lines[0].get_xydata()), r.position[:, 0], 1e-3 * r.lateral_force[:, 0, 1], label)
         (xy,) = _drawn_on(saved_figures["fig19_simplified_displacement.png"], label)
         _assert_on_run(xy, r.position[:, 0], -1e3 * r.lateral_displacement[:, 0], label)
-    if simp.unavailable:
-        assert "could not be run" in (tmp_path / "simplified_track.md").read_text()
-        pytest.skip(f"track='simplified' is not available in this build: {simp.unavailable}")
+    # the simplified track is part of this package: a study that could not run it is a failure, not a skip
+    assert not simp.unavailable, simp.unavailable
     c = simp.curves[simplified_track.SIMPLIFIED]
     assert c.status == "completed"
     assert np.all(c.vertical_force >= 0.0)
