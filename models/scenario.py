@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from contact.checkrail import CheckRailParameters
-from contact.flange_back import FlangeBackTable
 from contact.parameters import ContactParameters
 from models.profiles import ProfileFile, ProfileSpec
 from models.vehicle import BogieParameters
+from models.wheel_rail import flange_back_table
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -176,7 +176,7 @@ class Scenario:
             # the check-rail contact needs the wheel's flange back: a profile without one fails here, not when the
             # run builds its contact law after some minutes of contact tables
             try:
-                FlangeBackTable.build(self.profiles.wheel_profile, self.vehicle.wheel_radius)
+                flange_back_table(self.vehicle.wheel_radius, self.profiles.wheel_profile)  # the run's, memoised
             except ValueError as err:
                 raise ValueError(f"profiles.wheel: {err} (the check-rail contact needs the wheel's flange back "
                                  f"face)") from err
